@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# Installs (or, with --check, lists) the Debian packages hylivo needs.
+#   scripts/install-deps.sh          install what is missing (needs root)
+#   scripts/install-deps.sh --check  print the missing packages, exit 1 if any
+set -euo pipefail
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+mapfile -t wanted < <(grep -v -E '^\s*(#|$)' "$here/deps/debian-packages.txt")
+missing=()
+for p in "${wanted[@]}"; do
+  status=$(dpkg-query -W -f='${db:Status-Status}' "$p" 2>/dev/null || true)
+  [[ "$status" == "installed" ]] || missing+=("$p")
+done
+if [[ "${1:-}" == "--check" ]]; then
+  ((${#missing[@]} == 0)) && exit 0
+  printf '%s\n' "${missing[@]}"
+  exit 1
+fi
+((${#missing[@]} == 0)) && exit 0
+cmd=(apt-get install -y --no-install-recommends "${missing[@]}")
+if [[ $(id -u) -ne 0 ]]; then
+  echo "hylivo: missing Debian packages; install them with:" >&2
+  echo "  sudo apt-get update && sudo ${cmd[*]}" >&2
+  exit 2
+fi
+echo "hylivo: installing ${#missing[@]} Debian packages: ${missing[*]}" >&2
+export DEBIAN_FRONTEND=noninteractive
+apt-get update -qq
+"${cmd[@]}"

@@ -1,0 +1,1 @@
+hylivo_header_library(hybrid DEPS hylivo::vio hylivo::features)

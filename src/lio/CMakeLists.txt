@@ -1,0 +1,1 @@
+hylivo_header_library(lio DEPS hylivo::common)

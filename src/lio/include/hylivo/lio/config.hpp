@@ -1,0 +1,51 @@
+#pragma once
+// Tuning of the LiDAR-inertial core (YAML section `lio:`). In-class defaults
+// are FAST-LIVO2's indoor values (../shared/DESIGN.md §3-4).
+#include <hylivo/common/calibration.hpp>
+
+namespace hylivo::lio {
+
+struct LioConfig {
+  double blind_m = 0.5;           ///< drop returns closer than this
+  double max_range_m = 200.0;     ///< drop returns farther than this
+  double downsample_leaf_m = 0.1; ///< voxel-grid leaf for the scan
+  int point_stride = 1;           ///< keep every n-th raw point before downsampling
+  double voxel_size_m = 0.5;      ///< root voxel edge of the probabilistic map
+  int max_layer = 2;              ///< octree sub-layers below the root
+  int plane_min_points = 5;       ///< fit a plane once a node holds more points than this
+  int max_points_per_node = 50;   ///< freeze a node after this many points
+  double plane_threshold = 0.01;  ///< smallest eigenvalue bound for a plane
+  double sigma_num = 3.0;         ///< residual gating in sigmas
+  int max_iterations = 5;         ///< iterated update
+  double converge_rot_deg = 0.01; ///< stop when the rotation increment is below this
+  double converge_pos_m = 0.0015; ///< ... and the translation increment below this
+  int init_imu_samples = 30;      ///< IMU samples averaged for the static initialisation
+  bool local_map = false;         ///< sliding local map (aerial / long sequences)
+  double local_map_radius_m = 100.0;
+  double local_map_recenter_m = 8.0;
+  double exposure_noise = 0.01;   ///< random walk of the inverse-exposure state per second
+};
+
+template <class V>
+void fields(V& v, LioConfig& c) {
+  v("blind_m", c.blind_m, "drop returns closer than this (m)");
+  v("max_range_m", c.max_range_m, "drop returns farther than this (m)");
+  v("downsample_leaf_m", c.downsample_leaf_m, "voxel-grid leaf for the scan (m)");
+  v("point_stride", c.point_stride, "keep every n-th raw point");
+  v("voxel_size_m", c.voxel_size_m, "root voxel edge of the map (0.5 indoors, 2.0 aerial)");
+  v("max_layer", c.max_layer, "octree sub-layers below the root voxel");
+  v("plane_min_points", c.plane_min_points, "points before a node fits a plane");
+  v("max_points_per_node", c.max_points_per_node, "points after which a node is frozen");
+  v("plane_threshold", c.plane_threshold, "smallest-eigenvalue bound for a planar node");
+  v("sigma_num", c.sigma_num, "residual gate in sigmas");
+  v("max_iterations", c.max_iterations, "iterations of the iterated update");
+  v("converge_rot_deg", c.converge_rot_deg, "rotation increment for convergence (deg)");
+  v("converge_pos_m", c.converge_pos_m, "translation increment for convergence (m)");
+  v("init_imu_samples", c.init_imu_samples, "IMU samples for static initialisation");
+  v("local_map", c.local_map, "keep only a sliding local map");
+  v("local_map_radius_m", c.local_map_radius_m, "radius of the local map (m)");
+  v("local_map_recenter_m", c.local_map_recenter_m, "re-centre after this travel (m)");
+  v("exposure_noise", c.exposure_noise, "random walk of the inverse exposure per second");
+}
+
+}  // namespace hylivo::lio

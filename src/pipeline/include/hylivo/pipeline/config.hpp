@@ -1,0 +1,67 @@
+#pragma once
+// The complete configuration of one `hylivo run` (one YAML file):
+//   sensors:  topics, calibration, noise (hylivo/common/calibration.hpp)
+//   frontend: lio | sd | orb_hd | sp_sg | sp_lg | xfeat_mnn | xfeat_lg
+//   lio: / vio: / features: / hybrid: / run:   algorithm tuning per module
+#include <array>
+#include <string>
+#include <utility>
+
+#include <hylivo/common/calibration.hpp>
+#include <hylivo/features/config.hpp>
+#include <hylivo/hybrid/config.hpp>
+#include <hylivo/lio/config.hpp>
+#include <hylivo/vio/config.hpp>
+
+namespace hylivo::pipeline {
+
+/// The visual front-end configurations compared by the benchmark.
+enum class Frontend { kLio, kSd, kOrbHd, kSpSg, kSpLg, kXfeatMnn, kXfeatLg };
+constexpr auto enum_names(Frontend) {
+  return std::array{std::pair{Frontend::kLio, "lio"},          std::pair{Frontend::kSd, "sd"},
+                    std::pair{Frontend::kOrbHd, "orb_hd"},     std::pair{Frontend::kSpSg, "sp_sg"},
+                    std::pair{Frontend::kSpLg, "sp_lg"},       std::pair{Frontend::kXfeatMnn, "xfeat_mnn"},
+                    std::pair{Frontend::kXfeatLg, "xfeat_lg"}};
+}
+
+/// Run-level options (YAML section `run:`).
+struct RunOptions {
+  double start_skip_s = 0.0;  ///< skip this much of the bag's start (e.g. MARS-LVIG hover)
+  double duration_s = 0.0;    ///< process at most this long (0: all)
+  int threads = 2;            ///< worker threads (TBB)
+};
+template <class V>
+void fields(V& v, RunOptions& c) {
+  v("start_skip_s", c.start_skip_s, "skip this many seconds at the start of the bag");
+  v("duration_s", c.duration_s, "process at most this many seconds (0: all)");
+  v("threads", c.threads, "worker threads");
+}
+
+struct Config {
+  std::string name = "custom";  ///< free text: the sequence / preset name
+  SensorConfig sensors;
+  Frontend frontend = Frontend::kSd;
+  RunOptions run;
+  lio::LioConfig lio;
+  vio::VioConfig vio;
+  features::FeaturesConfig features;
+  hybrid::HybridConfig hybrid;
+};
+template <class V>
+void fields(V& v, Config& c) {
+  v("name", c.name, "name of the sequence or preset");
+  v("sensors", c.sensors, "");
+  v("frontend", c.frontend, "lio, sd, orb_hd, sp_sg, sp_lg, xfeat_mnn or xfeat_lg");
+  v("run", c.run, "");
+  v("lio", c.lio, "");
+  v("vio", c.vio, "");
+  v("features", c.features, "");
+  v("hybrid", c.hybrid, "");
+}
+
+/// Loads a config file with `--set key=value` overrides applied (throws kConfig).
+Config load_config(const std::string& path, const std::vector<std::string>& overrides = {});
+/// The effective config as YAML (written into every run folder).
+std::string config_to_yaml(const Config& config);
+
+}  // namespace hylivo::pipeline

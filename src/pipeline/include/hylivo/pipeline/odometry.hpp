@@ -1,0 +1,44 @@
+#pragma once
+// The estimator pipeline: takes time-ordered sensor messages, groups them by
+// camera time (the LiDAR stream is split at each image stamp, FAST-LIVO2's
+// scheme), runs predict → undistort → LIO update → camera update, and reports
+// poses and per-step statistics to a sink. Deterministic: the same messages in
+// the same order give the same output.
+#include <memory>
+
+#include <hylivo/common/frame_stats.hpp>
+#include <hylivo/common/types.hpp>
+#include <hylivo/io/sensor_stream.hpp>
+#include <hylivo/pipeline/config.hpp>
+
+namespace hylivo::pipeline {
+
+class OutputSink {
+ public:
+  virtual ~OutputSink() = default;
+  /// One estimated IMU pose in the world frame per estimator step.
+  virtual void on_pose(const StampedPose& pose) = 0;
+  /// One row of frames.csv per estimator step.
+  virtual void on_frame(const FrameStats& stats) = 0;
+};
+
+class Odometry {
+ public:
+  /// Throws hylivo::Error(kModelMissing) when the frontend's weights are missing.
+  Odometry(const Config& config, OutputSink& sink);
+  ~Odometry();
+  Odometry(const Odometry&) = delete;
+  Odometry& operator=(const Odometry&) = delete;
+
+  /// Feeds one message (in time order). Throws hylivo::Error(kBadData) for time
+  /// going backwards beyond tolerance, kDiverged when the filter diverged.
+  void push(const io::SensorMessage& message);
+  /// Processes whatever is still buffered at the end of the input.
+  void finish();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace hylivo::pipeline

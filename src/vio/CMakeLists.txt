@@ -1,0 +1,1 @@
+hylivo_header_library(vio DEPS hylivo::lio)
