@@ -10,17 +10,9 @@
 #include <hylivo/common/types.hpp>
 #include <hylivo/io/sensor_stream.hpp>
 #include <hylivo/pipeline/config.hpp>
+#include <hylivo/pipeline/output_sink.hpp>
 
 namespace hylivo::pipeline {
-
-class OutputSink {
- public:
-  virtual ~OutputSink() = default;
-  /// One estimated IMU pose in the world frame per estimator step.
-  virtual void on_pose(const StampedPose& pose) = 0;
-  /// One row of frames.csv per estimator step.
-  virtual void on_frame(const FrameStats& stats) = 0;
-};
 
 class Odometry {
  public:

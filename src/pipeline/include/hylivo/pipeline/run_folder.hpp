@@ -1,0 +1,63 @@
+#pragma once
+// The output folder of one `hylivo run` (format: docs/run_folder.md).
+// trajectory.tum and frames.csv are streamed and flushed row by row, so an
+// interrupted or failed run keeps everything estimated until then.
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include <hylivo/common/frame_stats.hpp>
+#include <hylivo/pipeline/config.hpp>
+#include <hylivo/pipeline/output_sink.hpp>
+
+namespace hylivo::pipeline {
+
+/// Order statistics of one frames.csv column over a run.
+struct ColumnSummary {
+  double median = 0, mean = 0, p90 = 0, max = 0;
+  std::size_t count = 0;
+};
+
+class RunFolder final : public OutputSink {
+ public:
+  /// Creates `dir` (and parents); throws Error(kIo) when it cannot.
+  explicit RunFolder(const std::filesystem::path& dir);
+  ~RunFolder() override;
+  RunFolder(const RunFolder&) = delete;
+  RunFolder& operator=(const RunFolder&) = delete;
+
+  void write_config(const Config& config) const;
+  void on_pose(const StampedPose& pose) override;
+  void on_frame(const FrameStats& stats) override;
+
+  [[nodiscard]] std::size_t steps() const { return steps_; }
+  [[nodiscard]] std::size_t camera_steps() const { return camera_steps_; }
+  /// Median/mean/p90/max of every column that was filled at least once.
+  [[nodiscard]] nlohmann::json timing_summary() const;
+  /// Writes summary.json atomically (write to a temporary file, then rename).
+  void write_summary(const nlohmann::json& summary) const;
+
+  [[nodiscard]] const std::filesystem::path& dir() const { return dir_; }
+
+ private:
+  std::filesystem::path dir_;
+  std::FILE* trajectory_ = nullptr;
+  std::FILE* frames_ = nullptr;
+  std::string line_;
+  std::vector<std::vector<double>> columns_;
+  std::size_t steps_ = 0;
+  std::size_t camera_steps_ = 0;
+};
+
+/// Order statistics of a sample (empty → count 0).
+ColumnSummary summarize(std::vector<double> values);
+
+/// hostname, cpu model, cores, memory of this machine.
+nlohmann::json machine_info();
+/// `git describe`-like revision of the source tree ("unknown" if not a git checkout).
+std::string git_revision();
+
+}  // namespace hylivo::pipeline
