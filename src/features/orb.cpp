@@ -1,0 +1,104 @@
+#include <hylivo/features/orb.hpp>
+
+#include <algorithm>
+#include <bit>
+#include <cstring>
+#include <limits>
+
+#include <opencv2/imgproc.hpp>
+
+#include <hylivo/common/error.hpp>
+#include <hylivo/features/image_input.hpp>
+
+namespace hylivo::features {
+
+OrbExtractor::OrbExtractor(const OrbConfig& config) {
+  if (config.max_features <= 0 || config.levels <= 0 || config.scale_factor <= 1.0 ||
+      config.edge_threshold < 0 || config.fast_threshold <= 0 || config.patch_size < 2) {
+    fail(ErrorCode::kConfig,
+         "features.orb: invalid parameters (need max_features > 0, levels > 0, scale_factor > 1, "
+         "edge_threshold >= 0, fast_threshold > 0, patch_size >= 2)");
+  }
+  orb_ = cv::ORB::create(config.max_features, static_cast<float>(config.scale_factor), config.levels,
+                         config.edge_threshold, 0, 2, cv::ORB::HARRIS_SCORE, config.patch_size,
+                         config.fast_threshold);
+}
+
+void OrbExtractor::extract(const cv::Mat& image, Features& out) {
+  to_gray(image, gray_);
+  cv_keypoints_.clear();
+  orb_->detectAndCompute(gray_, cv::noArray(), cv_keypoints_, out.descriptors);
+  out.keypoints.resize(cv_keypoints_.size());
+  for (std::size_t i = 0; i < cv_keypoints_.size(); ++i) {
+    const cv::KeyPoint& k = cv_keypoints_[i];
+    out.keypoints[i] = Keypoint{k.pt.x, k.pt.y, k.response};
+  }
+  out.image_size = image.size();
+}
+
+int hamming_distance(const std::uint8_t* a, const std::uint8_t* b, int bytes) {
+  int distance = 0;
+  int i = 0;
+  for (; i + 8 <= bytes; i += 8) {
+    std::uint64_t wa = 0;
+    std::uint64_t wb = 0;
+    std::memcpy(&wa, a + i, 8);
+    std::memcpy(&wb, b + i, 8);
+    distance += std::popcount(wa ^ wb);
+  }
+  for (; i < bytes; ++i) distance += std::popcount(static_cast<unsigned>(a[i] ^ b[i]));
+  return distance;
+}
+
+HammingMatcher::HammingMatcher(const HammingConfig& config) : config_(config) {
+  if (config.ratio < 0.0 || config.ratio > 1.0) {
+    fail(ErrorCode::kConfig, "features.hamming.ratio must be in [0, 1] (0 disables the ratio test), got {}",
+         config.ratio);
+  }
+}
+
+void HammingMatcher::match(const Features& a, const Features& b, std::vector<Match>& out) {
+  out.clear();
+  const cv::Mat& da = a.descriptors;
+  const cv::Mat& db = b.descriptors;
+  if (da.empty() || db.empty()) return;
+  if (da.type() != CV_8U || db.type() != CV_8U || da.cols != db.cols) {
+    fail(ErrorCode::kBadData, "hamming matcher needs binary (CV_8U) descriptors of equal width; got types {}/{} widths {}/{}",
+         da.type(), db.type(), da.cols, db.cols);
+  }
+  constexpr int kFar = std::numeric_limits<int>::max();
+  best_of_a_.assign(static_cast<std::size_t>(da.rows), Best{-1, kFar, kFar});
+  best_of_b_.assign(static_cast<std::size_t>(db.rows), Best{-1, kFar, kFar});
+  for (int i = 0; i < da.rows; ++i) {
+    const std::uint8_t* row_a = da.ptr<std::uint8_t>(i);
+    Best& bi = best_of_a_[static_cast<std::size_t>(i)];
+    for (int j = 0; j < db.rows; ++j) {
+      const int d = hamming_distance(row_a, db.ptr<std::uint8_t>(j), da.cols);
+      if (d < bi.distance) {
+        bi.second = bi.distance;
+        bi.distance = d;
+        bi.index = j;
+      } else if (d < bi.second) {
+        bi.second = d;
+      }
+      Best& bj = best_of_b_[static_cast<std::size_t>(j)];
+      if (d < bj.distance) {
+        bj.distance = d;
+        bj.index = i;
+      }
+    }
+  }
+  const float bits = static_cast<float>(8 * da.cols);
+  for (int i = 0; i < da.rows; ++i) {
+    const Best& bi = best_of_a_[static_cast<std::size_t>(i)];
+    if (bi.index < 0 || bi.distance > config_.max_distance) continue;
+    if (config_.mutual_check && best_of_b_[static_cast<std::size_t>(bi.index)].index != i) continue;
+    if (config_.ratio > 0.0 && bi.second != kFar &&
+        !(static_cast<double>(bi.distance) < config_.ratio * static_cast<double>(bi.second))) {
+      continue;
+    }
+    out.push_back(Match{i, bi.index, 1.F - static_cast<float>(bi.distance) / bits});
+  }
+}
+
+}  // namespace hylivo::features
