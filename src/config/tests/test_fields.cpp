@@ -112,3 +112,13 @@ TEST(Config, SensorConfigRoundTrip) {
 
 }  // namespace
 }  // namespace hylivo::config
+
+namespace hylivo::config {
+namespace {
+TEST(Config, EnumNameRoundTrip) {
+  EXPECT_EQ(enum_name(AccelUnit::kG), "g");
+  EXPECT_EQ(enum_from_name<AccelUnit>("m/s2", "unit"), AccelUnit::kMetersPerSecond2);
+  EXPECT_THROW((void)enum_from_name<AccelUnit>("furlongs", "unit"), Error);
+}
+}  // namespace
+}  // namespace hylivo::config

@@ -241,6 +241,25 @@ std::string to_yaml(const T& value) {
   return std::string(out.c_str()) + "\n";
 }
 
+/// The configuration name of an enum value ("?" if it has none).
+template <class E>
+  requires detail::HasEnumNames<E>
+std::string_view enum_name(E value) {
+  for (const auto& [v, name] : enum_names(E{})) {
+    if (v == value) return name;
+  }
+  return "?";
+}
+
+/// Parses an enum from its configuration name (throws kConfig naming the valid ones).
+template <class E>
+  requires detail::HasEnumNames<E>
+E enum_from_name(const std::string& name, const std::string& what) {
+  E out{};
+  read_value(YAML::Node(name), out, what);
+  return out;
+}
+
 /// Loads a YAML file (throws kFileNotFound / kConfig with the file name).
 YAML::Node load_file(const std::string& path);
 
