@@ -18,9 +18,11 @@ set(HYLIVO_COMMANDS
   "cmd_report.cpp:hylivo::bench"
   "cmd_demo.cpp:hylivo::bench")
 foreach(entry IN LISTS HYLIVO_COMMANDS)
-  string(REPLACE ":" ";" parts "${entry}")
-  list(GET parts 0 file)
-  list(GET parts 1 deps)
+  # Split at the first ':' only (target names contain '::').
+  string(FIND "${entry}" ":" colon)
+  string(SUBSTRING "${entry}" 0 ${colon} file)
+  math(EXPR after "${colon} + 1")
+  string(SUBSTRING "${entry}" ${after} -1 deps)
   string(REPLACE "," ";" deps "${deps}")
   set(ok TRUE)
   foreach(dep IN LISTS deps)
