@@ -4,7 +4,11 @@
 #include <mutex>
 
 #include <hylivo/common/error.hpp>
+#include <hylivo/features/mnn.hpp>
+#include <hylivo/features/models.hpp>
 #include <hylivo/features/orb.hpp>
+#include <hylivo/features/superpoint.hpp>
+#include <hylivo/features/xfeat.hpp>
 
 namespace hylivo::features {
 
@@ -104,8 +108,15 @@ void register_builtin() {
   static std::once_flag once;
   std::call_once(once, [] {
     register_extractor("orb", [](const FeaturesConfig& c) { return std::make_unique<OrbExtractor>(c.orb); });
+    register_extractor("superpoint", [](const FeaturesConfig& c) {
+      return std::make_unique<SuperPointExtractor>(require_model("superpoint", c), c);
+    });
+    register_extractor("xfeat", [](const FeaturesConfig& c) {
+      return std::make_unique<XFeatExtractor>(require_model("xfeat", c), c);
+    });
     register_matcher("hamming",
                      [](const FeaturesConfig& c) { return std::make_unique<HammingMatcher>(c.hamming); });
+    register_matcher("mnn", [](const FeaturesConfig& c) { return std::make_unique<MnnMatcher>(c.mnn, c.threads); });
   });
 }
 
