@@ -1,1 +1,8 @@
-hylivo_header_library(hybrid DEPS hylivo::vio hylivo::features)
+hylivo_library(hybrid
+  SOURCES pose_ransac.cpp lidar_association.cpp tracks.cpp frontend.cpp
+  PUBLIC_DEPS hylivo::common hylivo::vio hylivo::features)
+
+hylivo_test(hybrid
+  SOURCES tests/test_pose_ransac.cpp tests/test_lidar_association.cpp tests/test_tracks.cpp
+          tests/test_frontend.cpp
+  DEPS hylivo::hybrid)

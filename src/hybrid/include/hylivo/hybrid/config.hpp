@@ -1,16 +1,44 @@
 #pragma once
-// Tuning of the hybrid visual module (YAML section `hybrid:`), the paper's values.
+// Tuning of the hybrid visual module (YAML section `hybrid:`). Defaults follow
+// the paper (../shared/DESIGN.md §6, Table III: 640x480 input, 3x3 LiDAR
+// window; 4 px reprojection / matching distance).
+#include <cstdint>
+
 namespace hylivo::hybrid {
 
 struct HybridConfig {
+  int input_width = 640;                ///< image size given to the extractor (0: camera size)
+  int input_height = 480;
   double ransac_reprojection_px = 4.0;  ///< max reprojection error of an inlier (px)
+  int ransac_iterations = 100;          ///< RANSAC hypotheses at most
+  double ransac_confidence = 0.999;     ///< stop early once this confidence is reached
+  std::uint32_t ransac_seed = 42;       ///< RNG seed (deterministic runs)
+  double max_correction_m = 0.3;        ///< hypotheses moving the predicted pose farther are rejected
+  double max_correction_deg = 5.0;      ///< ... or rotating it more than this
+  int min_inliers = 8;                  ///< fewer inliers: skip the photometric update this frame
+  double min_inlier_ratio = 0.3;        ///< ... or fewer than this fraction of the correspondences
   int lidar_window_px = 3;              ///< window for the keypoint-LiDAR association
+  int max_map_points = 400;             ///< new map points created per frame at most
+  double max_update_sigma = 5.0;        ///< revert a camera update that moves the pose beyond this (prior σ)
+  bool check_reprojection = true;       ///< revert an update that worsens the inliers' reprojection
 };
 
 template <class V>
 void fields(V& v, HybridConfig& c) {
+  v("input_width", c.input_width, "image width given to the feature extractor (0: camera width)");
+  v("input_height", c.input_height, "image height given to the feature extractor (0: camera height)");
   v("ransac_reprojection_px", c.ransac_reprojection_px, "inlier reprojection threshold (px)");
+  v("ransac_iterations", c.ransac_iterations, "maximum RANSAC hypotheses per frame");
+  v("ransac_confidence", c.ransac_confidence, "RANSAC early-stop confidence");
+  v("ransac_seed", c.ransac_seed, "RANSAC random seed");
+  v("max_correction_m", c.max_correction_m, "largest translation of a RANSAC pose hypothesis from the predicted pose (m)");
+  v("max_correction_deg", c.max_correction_deg, "largest rotation of a RANSAC pose hypothesis from the predicted pose (deg)");
+  v("min_inliers", c.min_inliers, "fewer RANSAC inliers: skip the photometric update");
+  v("min_inlier_ratio", c.min_inlier_ratio, "smaller inlier fraction: skip the photometric update");
   v("lidar_window_px", c.lidar_window_px, "window for the keypoint-LiDAR point association (px)");
+  v("max_map_points", c.max_map_points, "new visual map points from keypoints per frame at most");
+  v("max_update_sigma", c.max_update_sigma, "revert a camera update larger than this many prior sigmas");
+  v("check_reprojection", c.check_reprojection, "revert a camera update that worsens the inliers' reprojection error");
 }
 
 }  // namespace hylivo::hybrid
