@@ -1,5 +1,14 @@
 hylivo_library(lio
-  SOURCES iterated_update.cpp
-  PUBLIC_DEPS hylivo::common Eigen3::Eigen)
+  SOURCES iterated_update.cpp imu_propagation.cpp scan_preprocess.cpp plane.cpp voxel_map.cpp
+          lidar_update.cpp estimator.cpp
+  PUBLIC_DEPS hylivo::common Eigen3::Eigen
+  PRIVATE_DEPS TBB::tbb)
+
+# Synthetic box-room world for tests and benchmarks (no dependency on src/sim).
+hylivo_library(lio_testing
+  SOURCES testing/synthetic_world.cpp
+  PUBLIC_DEPS hylivo::lio)
+target_include_directories(hylivo_lio_testing PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/testing/include)
 
 hylivo_test(lio_manifold SOURCES tests/test_manifold.cpp tests/test_iterated_update.cpp DEPS hylivo::lio)
+hylivo_test(lio_models SOURCES tests/test_lio_models.cpp DEPS hylivo::lio hylivo::lio_testing)
