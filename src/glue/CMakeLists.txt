@@ -1,0 +1,20 @@
+hylivo_library(glue
+  SOURCES
+    lightglue.cpp
+    lightglue_head.cpp
+    lightglue_weights.cpp
+    mutual_filter.cpp
+    nn.cpp
+    superglue.cpp
+    superglue_weights.cpp
+    tensor_map.cpp
+    weights_file.cpp
+  PUBLIC_DEPS hylivo::features Eigen3::Eigen TBB::tbb
+  PRIVATE_DEPS fmt::fmt)
+
+hylivo_test(glue
+  SOURCES
+    tests/test_lighterglue.cpp
+    tests/test_lightglue_random.cpp
+    tests/test_superglue_random.cpp
+  DEPS hylivo::glue)

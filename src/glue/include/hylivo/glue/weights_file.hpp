@@ -1,0 +1,30 @@
+#pragma once
+// Reading state dicts from .safetensors files (official parameter names), and
+// the LighterGlue ONNX export whose initializers carry ONNX names.
+#include <filesystem>
+
+#include <hylivo/glue/tensor_map.hpp>
+
+namespace hylivo::features {
+class SafeTensors;
+}
+
+namespace hylivo::glue {
+
+/// Every tensor of the file (I64/I32 values converted to float).
+TensorMap to_tensor_map(const features::SafeTensors& file);
+TensorMap load_tensor_map(const std::filesystem::path& path);
+
+/// Renames the initializers of a LightGlue ONNX export (the LighterGlue file:
+/// `net.<name>` biases and norms, `onnx::MatMul_<k>` weights stored [in, out])
+/// to the official state-dict names in the PyTorch layout. The MatMul weights
+/// are taken in increasing k, which is the module order of the exported graph:
+/// input_proj, posenc.Wr, per layer Wqkv, out_proj, ffn.0, ffn.3, to_qk, to_v,
+/// to_out, ffn.0, ffn.3, then final_proj and matchability of each head present.
+/// Shapes are checked against the biases; kModelMissing when they disagree.
+TensorMap from_lightglue_onnx(const TensorMap& onnx);
+
+/// True when the map holds ONNX initializer names (`onnx::MatMul_*`).
+bool is_onnx_export(const TensorMap& tensors);
+
+}  // namespace hylivo::glue
