@@ -18,8 +18,11 @@ hylivo_library(features
 
 hylivo_test(features
   SOURCES
+    tests/test_mnn.cpp
+    tests/test_models.cpp
     tests/test_orb.cpp
     tests/test_registry.cpp
     tests/test_safetensors.cpp
     tests/test_superpoint.cpp
+    tests/test_xfeat.cpp
   DEPS hylivo::features)

@@ -18,6 +18,10 @@ TEST(Registry, BuiltinsAreRegistered) {
   register_builtin();  // idempotent
   EXPECT_TRUE(contains(extractor_names(), "orb"));
   EXPECT_TRUE(contains(matcher_names(), "hamming"));
+  EXPECT_TRUE(contains(extractor_names(), "superpoint"));
+  EXPECT_TRUE(contains(extractor_names(), "xfeat"));
+  EXPECT_TRUE(contains(matcher_names(), "mnn"));
+  EXPECT_EQ(make_matcher("mnn", FeaturesConfig{})->name(), "mnn");
   const auto orb = make_extractor("orb", FeaturesConfig{});
   EXPECT_EQ(orb->name(), "orb");
   const auto hamming = make_matcher("hamming", FeaturesConfig{});
