@@ -19,6 +19,11 @@ struct StreamOptions {
   double start_skip_s = 0.0;  ///< skip this much from the start of the first bag
   double duration_s = 0.0;    ///< stop after this long (0: everything)
   bool camera = true;         ///< false: do not decode images (LIO-only)
+  /// Data problems that can be skipped (time going backwards, duplicates, time
+  /// jumps, empty scans, malformed single messages) are warnings by default;
+  /// strict turns them into hylivo::Error(kBadData).
+  bool strict = false;
+  double max_gap_s = 1.0;     ///< a larger gap between messages of one topic is a time jump
 };
 
 class SensorStream {
@@ -40,6 +45,11 @@ class SensorStream {
   [[nodiscard]] TimeNs end_time() const;    ///< last message time
   /// Warnings collected so far (damaged chunks, skipped duplicates, ...).
   [[nodiscard]] const std::vector<std::string>& warnings() const;
+  /// Messages delivered so far per kind, and points dropped as NaN/Inf.
+  struct Counts {
+    std::size_t imu = 0, lidar = 0, camera = 0, skipped = 0, nonfinite_points = 0;
+  };
+  [[nodiscard]] Counts counts() const;
 
  private:
   struct Impl;

@@ -1,0 +1,57 @@
+#pragma once
+// Raw messages from one ROS1 bag, in receive-time order, read with Debian's
+// rosbag_storage (rosbag::View with a topic query). A bag whose index is
+// missing or damaged (truncated recording, cut file) is read chunk by chunk
+// instead, up to the damage, with a warning saying where.
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include <hylivo/common/types.hpp>
+
+namespace hylivo::io {
+
+struct BagConnection {
+  std::string topic;
+  std::string datatype;
+  std::string md5;
+  std::string definition;
+};
+
+struct BagMessage {
+  const BagConnection* connection = nullptr;  ///< valid while the reader lives
+  TimeNs time = 0;                            ///< receive (record) time
+  std::span<const std::uint8_t> data;         ///< valid until the next call of next()
+};
+
+class BagReader {
+ public:
+  /// Opens `path`; `topics` empty means all topics. Throws kFileNotFound or
+  /// kBadBag (not a bag / nothing readable). Topics not in the bag are simply
+  /// absent (check connections()).
+  BagReader(const std::filesystem::path& path, const std::vector<std::string>& topics = {});
+  ~BagReader();
+  BagReader(const BagReader&) = delete;
+  BagReader& operator=(const BagReader&) = delete;
+
+  /// Next message; false at the end, or at damage (a warning is added).
+  bool next(BagMessage& out);
+
+  /// All connections of the bag (every topic, not only the selected ones).
+  [[nodiscard]] const std::vector<BagConnection>& connections() const;
+  /// Time span of the selected messages (from the index; 0 when recovered).
+  [[nodiscard]] TimeNs begin_time() const;
+  [[nodiscard]] TimeNs end_time() const;
+  /// True when the index was unusable and the bag is read chunk by chunk.
+  [[nodiscard]] bool recovered() const;
+  [[nodiscard]] const std::vector<std::string>& warnings() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace hylivo::io
