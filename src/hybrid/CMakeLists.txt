@@ -1,5 +1,5 @@
 hylivo_library(hybrid
-  SOURCES pose_ransac.cpp lidar_association.cpp tracks.cpp frontend.cpp
+  SOURCES pose_ransac.cpp lidar_association.cpp tracks.cpp frontend.cpp hybrid_updater.cpp local_mapping.cpp
   PUBLIC_DEPS hylivo::common hylivo::vio hylivo::features)
 
 hylivo_test(hybrid

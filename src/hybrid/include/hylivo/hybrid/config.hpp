@@ -21,6 +21,8 @@ struct HybridConfig {
   int max_map_points = 400;             ///< new map points created per frame at most
   double max_update_sigma = 5.0;        ///< revert a camera update that moves the pose beyond this (prior σ)
   bool check_reprojection = true;       ///< revert an update that worsens the inliers' reprojection
+  bool fallback_to_sd = false;          ///< too few inliers: update on the sparse-direct candidates instead
+  double refresh_distance_m = 0.1;      ///< an inlier's LiDAR point farther than this from its map point re-anchors it
 };
 
 template <class V>
@@ -39,6 +41,8 @@ void fields(V& v, HybridConfig& c) {
   v("max_map_points", c.max_map_points, "new visual map points from keypoints per frame at most");
   v("max_update_sigma", c.max_update_sigma, "revert a camera update larger than this many prior sigmas");
   v("check_reprojection", c.check_reprojection, "revert a camera update that worsens the inliers' reprojection error");
+  v("fallback_to_sd", c.fallback_to_sd, "with too few inliers, update on the sparse-direct candidates instead of skipping");
+  v("refresh_distance_m", c.refresh_distance_m, "re-anchor a tracked map point whose LiDAR point is farther than this (m)");
 }
 
 }  // namespace hylivo::hybrid

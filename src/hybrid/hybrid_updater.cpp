@@ -1,0 +1,276 @@
+// HybridUpdater: the per-frame sequence, feature extraction and matching,
+// geometric validation, patch selection and the do-no-harm guard.
+#include <hylivo/hybrid/hybrid_updater.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+#include <Eigen/Cholesky>
+
+#include <hylivo/common/error.hpp>
+#include <hylivo/common/timer.hpp>
+#include <hylivo/features/pairs.hpp>
+#include <hylivo/features/registry.hpp>
+#include <hylivo/lio/iterated_update.hpp>
+
+namespace hylivo::hybrid {
+
+namespace {
+
+constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
+
+void check_config(const HybridConfig& c) {
+  if (!(c.ransac_reprojection_px > 0.0)) {
+    fail(ErrorCode::kConfig, "hybrid.ransac_reprojection_px must be positive (got {})", c.ransac_reprojection_px);
+  }
+  if (c.ransac_iterations < 1) fail(ErrorCode::kConfig, "hybrid.ransac_iterations must be >= 1");
+  if (!(c.ransac_confidence > 0.0 && c.ransac_confidence < 1.0)) {
+    fail(ErrorCode::kConfig, "hybrid.ransac_confidence must be in (0, 1) (got {})", c.ransac_confidence);
+  }
+  if (c.lidar_window_px < 1 || c.lidar_window_px % 2 == 0) {
+    fail(ErrorCode::kConfig, "hybrid.lidar_window_px must be a positive odd number (got {}; the paper uses 3)",
+         c.lidar_window_px);
+  }
+  if (c.min_inliers < 3) fail(ErrorCode::kConfig, "hybrid.min_inliers must be >= 3 (got {})", c.min_inliers);
+  if (c.max_map_points < 0) fail(ErrorCode::kConfig, "hybrid.max_map_points must be >= 0");
+}
+
+PoseRansacOptions ransac_options(const HybridConfig& c, const vio::Camera& camera) {
+  PoseRansacOptions o;
+  o.fx = camera.fx();
+  o.fy = camera.fy();
+  o.threshold_px = c.ransac_reprojection_px;
+  o.max_iterations = c.ransac_iterations;
+  o.confidence = c.ransac_confidence;
+  o.seed = c.ransac_seed;
+  o.max_correction_m = c.max_correction_m;
+  o.max_correction_rad = c.max_correction_deg * kDegToRad;
+  return o;
+}
+
+}  // namespace
+
+HybridUpdater::HybridUpdater(const SensorConfig& sensors, const vio::VioConfig& vio, const HybridConfig& config,
+                             std::unique_ptr<FeatureFrontend> frontend)
+    : config_((check_config(config), config)), sd_(sensors, vio), frontend_(std::move(frontend)) {
+  if (!frontend_) fail(ErrorCode::kConfig, "hybrid: no feature front-end given");
+  ransac_.set_options(ransac_options(config_, sd_.camera()));
+  grid_cell_px_ = std::max(1, sd_.camera().height() / std::max(1, vio.grid_divisor));
+  grid_cols_ = (sd_.camera().width() + grid_cell_px_ - 1) / grid_cell_px_;
+  const int grid_rows = (sd_.camera().height() + grid_cell_px_ - 1) / grid_cell_px_;
+  cell_taken_.assign(static_cast<std::size_t>(grid_cols_ * grid_rows), 0);
+  targets_.reserve(cell_taken_.size());
+}
+
+CameraPose HybridUpdater::camera_pose(const lio::State& state) const {
+  const vio::CameraExtrinsics& e = sd_.extrinsics();
+  CameraPose pose;
+  pose.R_cam_world = e.R_cam_imu * state.R_world_imu.transpose();
+  pose.t_cam_world = e.t_cam_imu - pose.R_cam_world * state.p_world_imu;
+  return pose;
+}
+
+void HybridUpdater::prepare(const ImageFrame& image) {
+  prepared_ms_ = frontend_->extract(image.image, current_.features);
+  const cv::Size camera_size(sd_.camera().width(), sd_.camera().height());
+  rescale_keypoints(current_.features, current_.features.image_size, camera_size);
+  prepared_stamp_ = image.stamp;
+  prepared_ = true;
+}
+
+void HybridUpdater::extract_current(const ImageFrame& image, FrameStats& stats) {
+  if (!prepared_ || prepared_stamp_ != image.stamp) prepare(image);
+  prepared_ = false;
+  current_.stamp = image.stamp;
+  current_.valid = true;
+  current_.reset_associations();
+  current_anchor_.assign(current_.features.keypoints.size(), Eigen::Vector3d::Zero());
+  stats.set(Column::kFeatureExtractionMs, prepared_ms_);
+  stats.set(Column::kFeatureNum, static_cast<double>(current_.features.keypoints.size()));
+}
+
+bool HybridUpdater::anchor_valid(MapPointId id, const Eigen::Vector3d& anchor) const {
+  if (id < 0 || id >= sd_.map().capacity_used()) return false;
+  const vio::VisualPoint& p = sd_.map().point(static_cast<int>(id));
+  return p.alive && p.position == anchor;
+}
+
+void HybridUpdater::match_previous(FrameStats& stats) {
+  matches_.clear();
+  correspondences_.clear();
+  double ms = 0.0;
+  if (previous_.valid) {
+    ms = frontend_->match(previous_.features, current_.features, matches_);
+    // Map point slots are reused after eviction: drop associations whose point changed.
+    for (std::size_t k = 0; k < previous_.map_point.size(); ++k) {
+      if (previous_.map_point[k] != kNoMapPoint && !anchor_valid(previous_.map_point[k], previous_anchor_[k])) {
+        previous_.map_point[k] = kNoMapPoint;
+      }
+    }
+    correspondences_from_matches(matches_, previous_, static_cast<int>(current_.features.keypoints.size()),
+                                 correspondences_);
+  }
+  stats.set(Column::kMatchingMs, ms);
+  stats.set(Column::kInitialMatches, static_cast<double>(correspondences_.size()));
+  info_.correspondences = static_cast<int>(correspondences_.size());
+}
+
+void HybridUpdater::validate(const lio::State& state, FrameStats& stats) {
+  Stopwatch watch;
+  corr_points_.clear();
+  corr_normalized_.clear();
+  for (const Correspondence& c : correspondences_) {
+    const features::Keypoint& k = current_.features.keypoints[static_cast<std::size_t>(c.keypoint)];
+    const Eigen::Vector3d b = sd_.camera().unproject(Eigen::Vector2d(k.x, k.y));
+    // A bearing at or behind 90 deg cannot be an inlier: put it far away.
+    const Eigen::Vector2d n = b.z() > 1e-3 ? Eigen::Vector2d(b.x() / b.z(), b.y() / b.z()) : Eigen::Vector2d(1e6, 1e6);
+    corr_points_.push_back(sd_.map().point(static_cast<int>(c.map_point)).position);
+    corr_normalized_.push_back(n);
+  }
+  const PoseRansacResult r = ransac_.run(camera_pose(state), corr_points_, corr_normalized_, corr_inlier_);
+  info_.inliers = r.inliers;
+  stats.set(Column::kGeometricValidationMs, watch.elapsed_ms());
+  stats.set(Column::kInlierMatches, static_cast<double>(r.inliers));
+}
+
+void HybridUpdater::select_targets(const lio::State& state) {
+  targets_.clear();
+  std::fill(cell_taken_.begin(), cell_taken_.end(), 0);
+  // The most confident inliers first; at most one patch per grid cell.
+  order_.clear();
+  for (int i = 0; i < static_cast<int>(correspondences_.size()); ++i) {
+    if (corr_inlier_[static_cast<std::size_t>(i)] != 0) order_.push_back(i);
+  }
+  std::sort(order_.begin(), order_.end(), [&](int a, int b) {
+    const float ca = correspondences_[static_cast<std::size_t>(a)].confidence;
+    const float cb = correspondences_[static_cast<std::size_t>(b)].confidence;
+    return ca != cb ? ca > cb : a < b;
+  });
+  for (const int i : order_) {
+    vio::PatchTarget& t = targets_.emplace_back();
+    const auto point = static_cast<int>(correspondences_[static_cast<std::size_t>(i)].map_point);
+    if (!sd_.make_target(point, state, t) || t.cell < 0 ||
+        cell_taken_[static_cast<std::size_t>(t.cell)] != 0) {
+      targets_.pop_back();
+      continue;
+    }
+    cell_taken_[static_cast<std::size_t>(t.cell)] = 1;
+  }
+  info_.patches = static_cast<int>(targets_.size());
+}
+
+double HybridUpdater::inlier_rms(const CameraPose& pose) const {
+  double sum = 0.0;
+  int n = 0;
+  for (std::size_t i = 0; i < correspondences_.size(); ++i) {
+    if (corr_inlier_[i] == 0) continue;
+    const double e2 = ransac_.squared_error(pose, corr_points_[i], corr_normalized_[i]);
+    sum += std::isfinite(e2) ? e2 : 1e6;
+    ++n;
+  }
+  return n > 0 ? std::sqrt(sum / n) : 0.0;
+}
+
+bool HybridUpdater::reject_update(const lio::State& prior, const lio::State& posterior, bool check_inliers) {
+  const lio::StateVector dx = lio::boxminus(posterior, prior);
+  if (!dx.allFinite()) {
+    info_.outcome = UpdateOutcome::kRevertedJump;
+    return true;
+  }
+  if (config_.max_update_sigma > 0.0) {
+    const Eigen::Matrix<double, 6, 6> P = prior.P.topLeftCorner<6, 6>();
+    const Eigen::Matrix<double, 6, 1> d = dx.head<6>();
+    const double m2 = d.dot(P.ldlt().solve(d));
+    if (!(m2 <= config_.max_update_sigma * config_.max_update_sigma)) {
+      info_.outcome = UpdateOutcome::kRevertedJump;
+      return true;
+    }
+  }
+  info_.prior_rms_px = inlier_rms(camera_pose(prior));
+  info_.post_rms_px = inlier_rms(camera_pose(posterior));
+  if (check_inliers && config_.check_reprojection &&
+      info_.post_rms_px > std::max(1.5 * info_.prior_rms_px, info_.prior_rms_px + 1.0)) {
+    info_.outcome = UpdateOutcome::kRevertedReprojection;
+    return true;
+  }
+  return false;
+}
+
+void HybridUpdater::photometric_update(std::span<const vio::PatchTarget> in_view, lio::State& state) {
+  const int needed = std::max(config_.min_inliers,
+                              static_cast<int>(std::ceil(config_.min_inlier_ratio * info_.correspondences)));
+  if (info_.correspondences == 0) {
+    info_.outcome = UpdateOutcome::kNoCorrespondences;
+  } else if (info_.inliers < needed) {
+    info_.outcome = UpdateOutcome::kTooFewInliers;
+  } else if (targets_.empty()) {
+    info_.outcome = UpdateOutcome::kNoPatches;
+  } else {
+    const lio::State prior = state;
+    const vio::SparseDirectResult r = sd_.update_on(targets_, state);
+    info_.outcome = r.updated ? UpdateOutcome::kApplied : UpdateOutcome::kNoPatches;
+    if (r.updated && reject_update(prior, state, true)) state = prior;
+    sd_result_ = r;
+  }
+  if (info_.outcome != UpdateOutcome::kApplied && config_.fallback_to_sd && !in_view.empty()) {
+    // Fallback: the sparse-direct candidates (photometric gate under the
+    // LiDAR prior), guarded by the jump test only.
+    targets_.assign(in_view.begin(), in_view.end());
+    const lio::State prior = state;
+    const vio::SparseDirectResult r = sd_.update_on(targets_, state);
+    info_.outcome = r.updated ? UpdateOutcome::kFallbackSd : info_.outcome;
+    if (r.updated && reject_update(prior, state, false)) state = prior;
+    sd_result_ = r;
+  }
+  if (info_.outcome != UpdateOutcome::kApplied && info_.outcome != UpdateOutcome::kFallbackSd) targets_.clear();
+}
+
+void HybridUpdater::update(const ImageFrame& image, const lio::LidarFrameContext& lidar, lio::State& state,
+                           FrameStats& stats) {
+  Stopwatch total;
+  info_ = HybridFrameInfo{};
+  sd_result_ = vio::SparseDirectResult{};
+  const bool extracted_early = prepared_ && prepared_stamp_ == image.stamp;
+  extract_current(image, stats);
+  Stopwatch lap;
+  sd_.begin_frame(image);
+  const std::span<const vio::PatchTarget> in_view = sd_.retrieve(lidar, state);
+  stats.set(Column::kRetrieveMs, lap.lap_ms());
+  match_previous(stats);
+  lap.restart();
+  validate(state, stats);
+  lap.restart();
+  select_targets(state);
+  photometric_update(in_view, state);
+  stats.set(Column::kJacobianUpdateMs, lap.lap_ms());
+  local_mapping(lidar, state);
+  stats.set(Column::kGenerateMs, lap.lap_ms());
+  sd_.update_map_points(targets_, state);
+  stats.set(Column::kUpdateMapPointsMs, lap.lap_ms());
+  sd_.update_reference_patches(lidar);
+  stats.set(Column::kUpdateRefPatchMs, lap.lap_ms());
+  stats.set(Column::kSparseMapSize, static_cast<double>(targets_.size()));
+  stats.set(Column::kVisualMapPoints, static_cast<double>(sd_.map().size()));
+  stats.set(Column::kVioPatchesUsed, sd_result_.patches_used);
+  stats.set(Column::kVioPatchesRejected, static_cast<double>(info_.patches) - static_cast<double>(targets_.size()));
+  stats.set(Column::kVioIterations, sd_result_.iterations);
+  stats.set(Column::kVioStepRejected, sd_result_.rejected_steps);
+  stats.set(Column::kExposureInv, state.inv_exposure);
+  std::swap(previous_, current_);
+  std::swap(previous_anchor_, current_anchor_);
+  // VIO time of the frame, feature extraction included wherever it ran.
+  stats.set(Column::kVioTotalMs, total.elapsed_ms() + (extracted_early ? prepared_ms_ : 0.0));
+}
+
+std::unique_ptr<HybridUpdater> make_hybrid_updater(std::string_view frontend, const SensorConfig& sensors,
+                                                   const vio::VioConfig& vio,
+                                                   const features::FeaturesConfig& features,
+                                                   const HybridConfig& config) {
+  const features::PairSpec& pair = features::find_pair(frontend);
+  auto front = std::make_unique<FeatureFrontend>(features::make_extractor(std::string(pair.extractor), features),
+                                                 features::make_matcher(std::string(pair.matcher), features),
+                                                 config);
+  return std::make_unique<HybridUpdater>(sensors, vio, config, std::move(front));
+}
+
+}  // namespace hylivo::hybrid

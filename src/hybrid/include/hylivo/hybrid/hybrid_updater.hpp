@@ -1,0 +1,129 @@
+#pragma once
+// The hybrid visual update (the paper's method, ../shared/DESIGN.md §6), one
+// camera frame:
+//   1. retrieveFromVisualSparseMap   map points in view (vio stage API)
+//   2. features of the current image (prepare(): may run concurrently with
+//      the LiDAR update) matched to the previous frame's
+//   3. matches whose previous keypoint carries a map point -> 2D-3D
+//      correspondences -> RANSAC on the reprojection error under the
+//      predicted (post-LIO) camera pose -> inliers
+//   4. computeJacobianAndUpdateEKF on the patches of the inliers' map points
+//      only (at most one per grid cell); do no harm: too few inliers skip the
+//      update, and an update that moves the pose beyond `max_update_sigma`
+//      prior sigmas or worsens the inliers' reprojection error is undone
+//   5. generateVisualMapPoints, descriptor-based: each inlier keypoint, and
+//      each new keypoint, takes the closest projected LiDAR point in the 3x3
+//      window (none -> discarded) and keeps / becomes a map point; the
+//      association carries to the next frame
+//   6. updateVisualMapPoints, updateReferencePatch (vio stage API)
+#include <memory>
+#include <span>
+#include <string_view>
+#include <vector>
+
+#include <hylivo/common/calibration.hpp>
+#include <hylivo/features/config.hpp>
+#include <hylivo/hybrid/config.hpp>
+#include <hylivo/hybrid/frontend.hpp>
+#include <hylivo/hybrid/lidar_association.hpp>
+#include <hylivo/hybrid/pose_ransac.hpp>
+#include <hylivo/hybrid/tracks.hpp>
+#include <hylivo/lio/visual_updater.hpp>
+#include <hylivo/vio/config.hpp>
+#include <hylivo/vio/sparse_direct.hpp>
+
+namespace hylivo::hybrid {
+
+/// Why the photometric update of a frame was or was not applied.
+enum class UpdateOutcome {
+  kApplied,               ///< photometric update on the inliers' patches
+  kFallbackSd,            ///< too few inliers; sparse-direct candidates used (hybrid.fallback_to_sd)
+  kNoCorrespondences,     ///< nothing to validate (first frame, lost track)
+  kTooFewInliers,         ///< validation left too few inliers: no update
+  kNoPatches,             ///< no inlier point had a usable patch
+  kRevertedJump,          ///< the update moved the pose beyond max_update_sigma: undone
+  kRevertedReprojection,  ///< the update worsened the inliers' reprojection: undone
+};
+
+struct HybridFrameInfo {
+  UpdateOutcome outcome = UpdateOutcome::kNoCorrespondences;
+  int correspondences = 0;
+  int inliers = 0;
+  int patches = 0;
+  int carried = 0;     ///< keypoint associations carried to the next frame
+  int created = 0;     ///< new map points from keypoints
+  double prior_rms_px = 0.0;  ///< inliers' reprojection error under the prior pose
+  double post_rms_px = 0.0;   ///< ... under the posterior
+};
+
+class HybridUpdater : public lio::VisualUpdater {
+ public:
+  /// Throws hylivo::Error(kConfig) for an invalid configuration.
+  HybridUpdater(const SensorConfig& sensors, const vio::VioConfig& vio, const HybridConfig& config,
+                std::unique_ptr<FeatureFrontend> frontend);
+
+  /// Feature extraction of `image` (only reads it). Call it before update()
+  /// of the same image, possibly on another thread while the LiDAR update
+  /// runs, never concurrently with update(). Without it, update() extracts.
+  void prepare(const ImageFrame& image);
+
+  void update(const ImageFrame& image, const lio::LidarFrameContext& lidar, lio::State& state,
+              FrameStats& stats) override;
+
+  [[nodiscard]] const HybridFrameInfo& last_info() const { return info_; }
+  [[nodiscard]] const TrackedFrame& current_frame() const { return previous_; }
+  [[nodiscard]] const vio::SparseDirectUpdater& sparse_direct() const { return sd_; }
+
+ private:
+  [[nodiscard]] CameraPose camera_pose(const lio::State& state) const;
+  void extract_current(const ImageFrame& image, FrameStats& stats);
+  void match_previous(FrameStats& stats);
+  void validate(const lio::State& state, FrameStats& stats);
+  void select_targets(const lio::State& state);
+  void photometric_update(std::span<const vio::PatchTarget> in_view, lio::State& state);
+  bool reject_update(const lio::State& prior, const lio::State& posterior, bool check_inliers);
+  void local_mapping(const lio::LidarFrameContext& lidar, const lio::State& state);
+  void project_lidar(const lio::LidarFrameContext& lidar, const lio::State& state);
+  [[nodiscard]] bool anchor_valid(MapPointId id, const Eigen::Vector3d& anchor) const;
+  double inlier_rms(const CameraPose& pose) const;
+
+  HybridConfig config_;
+  vio::SparseDirectUpdater sd_;
+  std::unique_ptr<FeatureFrontend> frontend_;
+  PoseRansac ransac_;
+  LidarAssociation association_;
+  int grid_cell_px_ = 1;
+  int grid_cols_ = 1;
+
+  TrackedFrame previous_;
+  TrackedFrame current_;
+  std::vector<Eigen::Vector3d> previous_anchor_;  ///< map point position per previous keypoint
+  std::vector<Eigen::Vector3d> current_anchor_;
+  TimeNs prepared_stamp_ = -1;
+  double prepared_ms_ = 0.0;
+  bool prepared_ = false;
+
+  std::vector<features::Match> matches_;
+  std::vector<Correspondence> correspondences_;
+  std::vector<Eigen::Vector3d> corr_points_;
+  std::vector<Eigen::Vector2d> corr_normalized_;
+  std::vector<unsigned char> corr_inlier_;
+  std::vector<vio::PatchTarget> targets_;
+  std::vector<unsigned char> cell_taken_;
+  std::vector<Eigen::Vector2d> lidar_pixels_;
+  std::vector<double> lidar_depth_;
+  std::vector<unsigned char> lidar_used_;
+  std::vector<int> order_;
+  vio::SparseDirectResult sd_result_;
+  HybridFrameInfo info_;
+};
+
+/// The hybrid updater of a frontend pair name (orb_hd, sp_sg, sp_lg,
+/// xfeat_mnn, xfeat_lg; see hylivo/features/pairs.hpp). The extractor and
+/// matcher must be registered (features::register_builtin(), glue::register_glue()).
+std::unique_ptr<HybridUpdater> make_hybrid_updater(std::string_view frontend, const SensorConfig& sensors,
+                                                   const vio::VioConfig& vio,
+                                                   const features::FeaturesConfig& features,
+                                                   const HybridConfig& config);
+
+}  // namespace hylivo::hybrid
