@@ -11,6 +11,6 @@ hylivo_library(io
   PRIVATE_DEPS hylivo_deps::rosbag fmt::fmt BZip2::BZip2)
 
 hylivo_test(io
-  SOURCES tests/test_trajectory_io.cpp tests/test_bag_writer.cpp tests/test_decoders.cpp tests/test_sensor_stream.cpp tests/test_bad_input.cpp
+  SOURCES tests/test_trajectory_io.cpp tests/test_bag_writer.cpp tests/test_decoders.cpp tests/test_sensor_stream.cpp tests/test_bad_input.cpp tests/test_python_bags.cpp
   DEPS hylivo::io
   TIMEOUT 120)
