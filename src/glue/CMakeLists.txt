@@ -3,8 +3,11 @@ hylivo_library(glue
     lightglue.cpp
     lightglue_head.cpp
     lightglue_weights.cpp
+    matchers.cpp
     mutual_filter.cpp
     nn.cpp
+    random_weights.cpp
+    register.cpp
     superglue.cpp
     superglue_weights.cpp
     tensor_map.cpp
@@ -14,7 +17,13 @@ hylivo_library(glue
 
 hylivo_test(glue
   SOURCES
+    tests/test_converter.cpp
     tests/test_lighterglue.cpp
     tests/test_lightglue_random.cpp
+    tests/test_matchers.cpp
     tests/test_superglue_random.cpp
+  DEPS hylivo::glue)
+
+hylivo_benchmark(glue
+  SOURCES bench/bench_glue.cpp
   DEPS hylivo::glue)

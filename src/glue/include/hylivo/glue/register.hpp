@@ -1,0 +1,11 @@
+#pragma once
+// Registers the transformer matchers with the features registry (idempotent):
+//   "lightglue"   SuperPoint-LightGlue, model superpoint_lightglue (user-supplied)
+//   "lighterglue" LighterGlue for XFeat, model lighterglue (../shared/models)
+//   "superglue"   SuperGlue outdoor, model superglue_outdoor (user-supplied)
+// The weights are looked up when a matcher is created (features::require_model).
+namespace hylivo::glue {
+
+void register_glue();
+
+}  // namespace hylivo::glue

@@ -1,0 +1,152 @@
+// The matchers behind features::Matcher: registry, lookup errors, input checks,
+// thread-count independence and no allocation in the steady state.
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+#include <gtest/gtest.h>
+#include <tbb/global_control.h>
+
+#include <hylivo/common/error.hpp>
+#include <hylivo/features/registry.hpp>
+#include <hylivo/glue/matchers.hpp>
+#include <hylivo/glue/register.hpp>
+
+#include "reference.hpp"
+
+namespace {
+std::atomic<long> g_allocations{0};
+}  // namespace
+
+// Counts every allocation through operator new in this test binary.
+void* operator new(std::size_t size) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t /*size*/) noexcept { std::free(p); }
+
+namespace hylivo::glue {
+namespace {
+
+using testing::matrix;
+using testing::testdata;
+
+features::Features to_features(const MatrixRM& keypoints, const MatrixRM& descriptors, const float* scores) {
+  features::Features f;
+  for (Eigen::Index i = 0; i < keypoints.rows(); ++i) {
+    f.keypoints.push_back({keypoints(i, 0), keypoints(i, 1), scores != nullptr ? scores[i] : 1.F});
+  }
+  f.descriptors = cv::Mat(static_cast<int>(descriptors.rows()), static_cast<int>(descriptors.cols()), CV_32F);
+  Eigen::Map<MatrixRM>(f.descriptors.ptr<float>(), descriptors.rows(), descriptors.cols()) = descriptors;
+  f.image_size = {640, 480};
+  return f;
+}
+
+struct LighterGlueInputs {
+  features::Features a, b;
+  LighterGlueInputs() {
+    const auto in = features::SafeTensors::load(testdata("lighterglue/inputs.safetensors"));
+    a = to_features(matrix(in, "keypoints0_pixels"), matrix(in, "desc0"), nullptr);
+    b = to_features(matrix(in, "keypoints1_pixels"), matrix(in, "desc1"), nullptr);
+  }
+};
+
+TEST(GlueMatchers, LighterGlueFromTheRegistryKeepsScoresAboveThreshold) {
+  register_glue();
+  const auto matcher = features::make_matcher("lighterglue", {});
+  ASSERT_EQ(matcher->name(), "lighterglue");
+  const LighterGlueInputs in;
+  std::vector<features::Match> out;
+  matcher->match(in.a, in.b, out);
+  // 273 mutual pairs in the reference, 221 of them score above 0.1.
+  EXPECT_EQ(out.size(), 221U);
+  const auto ref = features::SafeTensors::load(testdata("lighterglue/outputs.safetensors"));
+  const auto pairs = ref.i64("matches");
+  std::size_t k = 0;
+  for (std::size_t p = 0; p < ref.f32("scores").size(); ++p) {
+    if (ref.f32("scores")[p] <= 0.1F) continue;
+    ASSERT_LT(k, out.size());
+    EXPECT_EQ(out[k].index_a, pairs[2 * p]);
+    EXPECT_EQ(out[k].index_b, pairs[2 * p + 1]);
+    EXPECT_NEAR(out[k].confidence, ref.f32("scores")[p], 1e-4F);
+    ++k;
+  }
+}
+
+TEST(GlueMatchers, MissingWeightsFailWithTheModelName) {
+  register_glue();
+  features::FeaturesConfig config;
+  config.model_dir = std::string(HYLIVO_BINARY_DIR) + "/no_models_here";
+  for (const char* name : {"lightglue", "superglue"}) {
+    try {
+      (void)features::make_matcher(name, config);
+      ADD_FAILURE() << name << " was created without weights";
+    } catch (const Error& e) {
+      EXPECT_EQ(e.code(), ErrorCode::kModelMissing);
+      EXPECT_NE(std::string(e.what()).find(".safetensors"), std::string::npos) << e.what();
+    }
+  }
+}
+
+TEST(GlueMatchers, WrongDescriptorSizeIsBadData) {
+  register_glue();
+  const auto matcher = features::make_matcher("lighterglue", {});
+  LighterGlueInputs in;
+  in.b.descriptors = cv::Mat::zeros(in.b.descriptors.rows, 256, CV_32F);
+  std::vector<features::Match> out;
+  try {
+    matcher->match(in.a, in.b, out);
+    ADD_FAILURE() << "256-d descriptors were accepted by a 64-d matcher";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ErrorCode::kBadData);
+  }
+  in.b = {};
+  matcher->match(in.a, in.b, out);
+  EXPECT_TRUE(out.empty());
+}
+
+TEST(GlueMatchers, ResultDoesNotDependOnThreadCount) {
+  const LighterGlueInputs in;
+  LightGlueMatcher matcher("lighterglue", load_lightglue(testdata("lighterglue/lighterglue_L3.safetensors")), {});
+  std::vector<features::Match> parallel, serial;
+  matcher.match(in.a, in.b, parallel);
+  {
+    const tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+    matcher.match(in.a, in.b, serial);
+  }
+  ASSERT_EQ(parallel.size(), serial.size());
+  for (std::size_t i = 0; i < serial.size(); ++i) {
+    EXPECT_EQ(parallel[i].index_a, serial[i].index_a);
+    EXPECT_EQ(parallel[i].index_b, serial[i].index_b);
+    EXPECT_EQ(parallel[i].confidence, serial[i].confidence);  // bit-identical
+  }
+}
+
+TEST(GlueMatchers, SteadyStateMatchingDoesNotAllocate) {
+  const LighterGlueInputs in;
+  LightGlueMatcher lighter("lighterglue", load_lightglue(testdata("lighterglue/lighterglue_L3.safetensors")), {});
+  const auto sp = features::SafeTensors::load(testdata("superglue_random/inputs.safetensors"));
+  const auto scores0 = sp.f32("scores0");
+  const features::Features a = to_features(matrix(sp, "keypoints0"), MatrixRM(matrix(sp, "descriptors0").transpose()),
+                                           scores0.data());
+  const features::Features b = to_features(matrix(sp, "keypoints1"), MatrixRM(matrix(sp, "descriptors1").transpose()),
+                                           sp.f32("scores1").data());
+  SuperGlueMatcher super(load_superglue(testdata("superglue_random/weights.safetensors")), {});
+  LightGlueMatcher adaptive("lightglue",
+                            load_lightglue(testdata("lightglue_superpoint_random/weights.safetensors")), {});
+  std::vector<features::Match> out;
+  lighter.match(in.a, in.b, out);  // warm-up: buffers grow to their size
+  super.match(a, b, out);
+  adaptive.match(a, b, out);
+  const long before = g_allocations.load();
+  lighter.match(in.a, in.b, out);
+  super.match(a, b, out);
+  adaptive.match(a, b, out);
+  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_FALSE(out.empty());
+}
+
+}  // namespace
+}  // namespace hylivo::glue
