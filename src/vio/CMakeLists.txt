@@ -1,1 +1,9 @@
-hylivo_header_library(vio DEPS hylivo::lio)
+hylivo_library(vio
+  SOURCES camera.cpp image.cpp visual_map.cpp warp.cpp photometric.cpp sparse_direct.cpp retrieve.cpp
+          map_points.cpp
+  PUBLIC_DEPS hylivo::common hylivo::lio hylivo_deps::opencv Eigen3::Eigen)
+
+hylivo_test(vio
+  SOURCES tests/test_camera.cpp tests/test_photometric.cpp tests/test_sparse_direct.cpp
+  DEPS hylivo::vio)
+hylivo_benchmark(vio SOURCES bench/bench_vio.cpp DEPS hylivo::vio)

@@ -17,6 +17,14 @@ struct VioConfig {
   double new_obs_angle_rad = 0.3;     ///< ... or this rotation ...
   double new_obs_pixels = 40.0;       ///< ... or this image displacement
   bool exposure_estimation = true;
+  double min_shi_tomasi = 5.0;        ///< new map points need at least this corner score
+  int border_px = 8;                  ///< map points closer to the image border are not used
+  double normal_refine_radius_m = 0.2;  ///< LiDAR plane point that refines a map point's normal
+  double view_score_weight = 1.0;     ///< weight of the viewing-angle score vs NCC (reference patch)
+  int max_map_points = 20000;         ///< visual map points kept at most
+  double local_map_radius_m = 100.0;  ///< points farther from the current pose are evicted
+  int max_unseen_frames = 600;        ///< points not seen for this many frames are evicted
+  int evict_every_frames = 10;        ///< run the eviction every n frames
 };
 
 template <class V>
@@ -34,6 +42,14 @@ void fields(V& v, VioConfig& c) {
   v("new_obs_angle_rad", c.new_obs_angle_rad, "rotation for a new observation (rad)");
   v("new_obs_pixels", c.new_obs_pixels, "image motion for a new observation (px)");
   v("exposure_estimation", c.exposure_estimation, "estimate the inverse exposure");
+  v("min_shi_tomasi", c.min_shi_tomasi, "minimum Shi-Tomasi score of a new map point");
+  v("border_px", c.border_px, "map points closer to the image border are skipped (px)");
+  v("normal_refine_radius_m", c.normal_refine_radius_m, "LiDAR plane point search radius for normal refinement (m)");
+  v("view_score_weight", c.view_score_weight, "weight of the viewing-angle score in the reference selection");
+  v("max_map_points", c.max_map_points, "visual map points kept at most");
+  v("local_map_radius_m", c.local_map_radius_m, "evict map points farther than this from the pose (m)");
+  v("max_unseen_frames", c.max_unseen_frames, "evict map points unseen for this many frames");
+  v("evict_every_frames", c.evict_every_frames, "frames between evictions");
 }
 
 }  // namespace hylivo::vio

@@ -1,0 +1,88 @@
+// Speed of the sparse-direct update per 640x480 frame (target: median ≤ 7 ms).
+// A rendered room sequence (textured walls, known poses, the prior offset by
+// a few centimetres) is processed in order; the per-frame VIO time from
+// FrameStats is reported as counters (median and mean over the run) next to
+// Google Benchmark's wall time per frame.
+#include <algorithm>
+#include <vector>
+
+#include <benchmark/benchmark.h>
+
+#include <hylivo/vio/sparse_direct.hpp>
+
+#include "../tests/synthetic_scene.hpp"
+
+namespace {
+
+using hylivo::vio::testing::Room;
+
+struct SequenceFrame {
+  hylivo::ImageFrame image;
+  hylivo::lio::State truth;
+  std::vector<Eigen::Vector3d> points, normals;
+  std::vector<unsigned char> on_plane;
+};
+
+const std::vector<SequenceFrame>& sequence(const hylivo::SensorConfig& sensors) {
+  static const std::vector<SequenceFrame> frames = [&] {
+    const hylivo::vio::Camera camera(sensors.camera);
+    const Room room;
+    std::vector<SequenceFrame> out(40);
+    for (std::size_t k = 0; k < out.size(); ++k) {
+      const double s = static_cast<double>(k);
+      SequenceFrame& f = out[k];
+      f.truth.p_world_imu = Eigen::Vector3d(-1.0 + 0.05 * s, 0.3 * std::sin(0.1 * s), 1.5);
+      f.truth.R_world_imu = Eigen::AngleAxisd(0.02 * s, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+      Eigen::Matrix3d R;
+      Eigen::Vector3d p;
+      hylivo::vio::testing::camera_of(sensors, f.truth, R, p);
+      f.image.stamp = static_cast<hylivo::TimeNs>(k) * 100'000'000;
+      f.image.image = room.render(camera, R, p, 1.0 + 0.2 * std::sin(0.2 * s));
+      room.scan(camera, R, p, 12, f.points, f.normals, f.on_plane);
+    }
+    return out;
+  }();
+  return frames;
+}
+
+void BM_SparseDirectFrame(benchmark::State& bm) {
+  const hylivo::SensorConfig sensors = hylivo::vio::testing::scene_sensors();
+  const auto& frames = sequence(sensors);
+  std::vector<double> vio_ms;
+  std::unique_ptr<hylivo::vio::SparseDirectUpdater> sd;
+  std::size_t k = 0;
+  hylivo::lio::State x;
+  for (auto _ : bm) {
+    if (k % frames.size() == 0) {
+      bm.PauseTiming();
+      sd = std::make_unique<hylivo::vio::SparseDirectUpdater>(sensors, hylivo::vio::VioConfig{});
+      bm.ResumeTiming();
+    }
+    const SequenceFrame& f = frames[k % frames.size()];
+    hylivo::lio::State prior = f.truth;
+    prior.p_world_imu += Eigen::Vector3d(0.02, -0.01, 0.01);
+    prior.P = hylivo::lio::StateMatrix::Identity() * 1e-3;
+    prior.inv_exposure = k % frames.size() == 0 ? 1.0 : x.inv_exposure;
+    x = prior;
+    hylivo::lio::LidarFrameContext lidar;
+    lidar.points_world = &f.points;
+    lidar.normals_world = &f.normals;
+    lidar.on_plane = &f.on_plane;
+    hylivo::FrameStats stats;
+    sd->update(f.image, lidar, x, stats);
+    if (k % frames.size() != 0) vio_ms.push_back(stats.get(hylivo::Column::kVioTotalMs));
+    ++k;
+  }
+  if (!vio_ms.empty()) {
+    std::sort(vio_ms.begin(), vio_ms.end());
+    bm.counters["median_vio_ms"] = vio_ms[vio_ms.size() / 2];
+    double sum = 0.0;
+    for (const double v : vio_ms) sum += v;
+    bm.counters["mean_vio_ms"] = sum / static_cast<double>(vio_ms.size());
+  }
+}
+BENCHMARK(BM_SparseDirectFrame)->Unit(benchmark::kMillisecond)->Iterations(120);
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,58 @@
+#pragma once
+// Image helpers of the sparse-direct update: a 4-level pyramid (cv::pyrDown,
+// so that pixel u at level 0 is u / 2^l at level l), bilinear sampling,
+// Shi-Tomasi corner score and normalised cross-correlation of patches.
+#include <array>
+#include <cstdint>
+
+#include <opencv2/core/mat.hpp>
+
+namespace hylivo::vio {
+
+constexpr int kPatchSize = 8;                          ///< patch edge (pixels)
+constexpr int kPatchArea = kPatchSize * kPatchSize;    ///< pixels per patch
+constexpr int kMaxLevels = 4;                          ///< pyramid levels used by the update
+constexpr double kPatchHalf = 0.5 * (kPatchSize - 1);  ///< patch pixel x ↔ offset x − 3.5
+
+/// Offset of patch pixel i (0..kPatchSize−1) from the patch centre.
+constexpr double patch_offset(int i) { return static_cast<double>(i) - kPatchHalf; }
+
+class ImagePyramid {
+ public:
+  /// Builds the levels from an 8-bit mono image (copied into reused buffers).
+  void build(const cv::Mat& gray, int levels);
+  [[nodiscard]] const cv::Mat& level(int l) const { return levels_[static_cast<std::size_t>(l)]; }
+  [[nodiscard]] int levels() const { return count_; }
+
+ private:
+  std::array<cv::Mat, kMaxLevels> levels_;
+  int count_ = 0;
+};
+
+/// Bilinear intensity at (x, y); the caller guarantees 0 ≤ x < cols−1, 0 ≤ y < rows−1.
+inline float interpolate(const cv::Mat& img, double x, double y) {
+  const int ix = static_cast<int>(x);
+  const int iy = static_cast<int>(y);
+  const auto ax = static_cast<float>(x - ix);
+  const auto ay = static_cast<float>(y - iy);
+  const auto step = static_cast<std::size_t>(img.step[0]);
+  const std::uint8_t* p = img.data + static_cast<std::size_t>(iy) * step + static_cast<std::size_t>(ix);
+  const float top = (1.F - ax) * static_cast<float>(p[0]) + ax * static_cast<float>(p[1]);
+  const float bottom = (1.F - ax) * static_cast<float>(p[step]) + ax * static_cast<float>(p[step + 1]);
+  return (1.F - ay) * top + ay * bottom;
+}
+
+/// True when (x, y) ± margin can be sampled bilinearly.
+inline bool can_sample(const cv::Mat& img, double x, double y, double margin) {
+  return x - margin >= 0.0 && y - margin >= 0.0 && x + margin < img.cols - 1.0 &&
+         y + margin < img.rows - 1.0;
+}
+
+/// Shi-Tomasi score (smaller eigenvalue of the gradient structure tensor,
+/// averaged over the 8x8 window centred at integer pixel (u, v)); 0 near borders.
+float shi_tomasi_score(const cv::Mat& img, int u, int v);
+
+/// Zero-mean normalised cross-correlation of two patches of n floats.
+float ncc(const float* a, const float* b, int n);
+
+}  // namespace hylivo::vio

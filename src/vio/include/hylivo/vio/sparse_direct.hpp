@@ -1,0 +1,108 @@
+#pragma once
+// The sparse-direct visual update (FAST-LIVO2's visual module, the "SD-only"
+// configuration; ../shared/DESIGN.md §5). update() runs the five stages in
+// order, each timed under the paper's name in FrameStats:
+//   retrieveFromVisualSparseMap   retrieve()
+//   computeJacobianAndUpdateEKF   update_on()
+//   generateVisualMapPoints       generate()
+//   updateVisualMapPoints         update_map_points()
+//   updateReferencePatch          update_reference_patches()
+// The stages are public so that the hybrid module can run the photometric
+// update on a subset of the retrieved patches and add map points of its own:
+//   begin_frame(image, state); auto targets = retrieve(lidar, state);
+//   ... select a subset ...; update_on(subset, state); add_map_point(p, n, state);
+#include <cstdint>
+#include <span>
+#include <utility>
+#include <vector>
+
+#include <hylivo/common/calibration.hpp>
+#include <hylivo/lio/visual_updater.hpp>
+#include <hylivo/vio/camera.hpp>
+#include <hylivo/vio/config.hpp>
+#include <hylivo/vio/image.hpp>
+#include <hylivo/vio/photometric.hpp>
+#include <hylivo/vio/visual_map.hpp>
+
+namespace hylivo::vio {
+
+struct SparseDirectResult {
+  int patches_used = 0;      ///< patches in the finest level's last iteration
+  int iterations = 0;        ///< iterations over all levels
+  int rejected_steps = 0;    ///< steps undone because the photometric cost increased
+  bool updated = false;
+};
+
+class SparseDirectUpdater : public lio::VisualUpdater {
+ public:
+  SparseDirectUpdater(const SensorConfig& sensors, const VioConfig& config);
+
+  void update(const ImageFrame& image, const lio::LidarFrameContext& lidar, lio::State& state,
+              FrameStats& stats) override;
+
+  // --- stage API ---------------------------------------------------------
+  /// Converts/scales the image and builds the pyramid (throws kBadData on a wrong size).
+  void begin_frame(const ImageFrame& image);
+  /// retrieveFromVisualSparseMap: one target per grid cell (nearest in-view,
+  /// unoccluded map point), reference patch warped into the current view;
+  /// targets whose patch error exceeds the threshold are dropped (counted).
+  std::span<const PatchTarget> retrieve(const lio::LidarFrameContext& lidar, const lio::State& state);
+  /// computeJacobianAndUpdateEKF on `targets`, coarse to fine, through lio::iterated_update.
+  SparseDirectResult update_on(std::span<const PatchTarget> targets, lio::State& state);
+  /// generateVisualMapPoints: best Shi-Tomasi LiDAR plane point in each empty cell.
+  int generate(const lio::LidarFrameContext& lidar, const lio::State& state);
+  /// updateVisualMapPoints: new observation of a used point after enough view change.
+  void update_map_points(std::span<const PatchTarget> targets, const lio::State& state);
+  /// updateReferencePatch: normal refinement from the LiDAR planes, then the
+  /// reference observation (NCC + viewing angle) of every point that changed.
+  void update_reference_patches(const lio::LidarFrameContext& lidar);
+  /// Adds a map point observed in the current frame at `state`; -1 when not visible.
+  int add_map_point(const Eigen::Vector3d& p_world, const Eigen::Vector3d& n_world, const lio::State& state);
+  /// Builds the update target of map point `index` for the current frame (no error gate).
+  bool make_target(int index, const lio::State& state, PatchTarget& target) const;
+
+  // --- accessors ---------------------------------------------------------
+  [[nodiscard]] const Camera& camera() const { return camera_; }
+  [[nodiscard]] const CameraExtrinsics& extrinsics() const { return extrinsics_; }
+  [[nodiscard]] const VisualMap& map() const { return map_; }
+  [[nodiscard]] const ImagePyramid& pyramid() const { return pyramid_; }
+  [[nodiscard]] int rejected_last_retrieve() const { return rejected_; }
+  /// Pixel of a world point under `state`; false when behind the camera.
+  bool project(const Eigen::Vector3d& p_world, const lio::State& state, Eigen::Vector2d& uv) const;
+
+ private:
+  void camera_pose(const lio::State& state, Eigen::Matrix3d& R_cam_world, Eigen::Vector3d& t_cam_world) const;
+  void index_lidar(const lio::LidarFrameContext& lidar, const lio::State& state);
+  void select_cells(const lio::State& state);
+  bool occluded(const Eigen::Vector2d& px, double depth) const;
+  [[nodiscard]] int cell_of(const Eigen::Vector2d& px) const;
+  float patch_error(const PatchTarget& t, double inv_exposure) const;
+  void refine_normal(VisualPoint& p, const lio::LidarFrameContext& lidar) const;
+  void score_observations(VisualPoint& p);
+
+  VioConfig config_;
+  Camera camera_;
+  CameraExtrinsics extrinsics_;
+  VisualMap map_;
+  ImagePyramid pyramid_;
+  cv::Mat gray_, scaled_;
+  TimeNs stamp_ = 0;
+  std::int64_t frame_ = 0;
+
+  int cell_size_ = 1, grid_cols_ = 1, grid_rows_ = 1;
+  std::vector<float> cell_depth_;
+  std::vector<int> cell_point_;
+  std::vector<unsigned char> cell_occupied_;
+  std::vector<float> cell_score_;
+  std::vector<int> cell_lidar_;
+  std::vector<float> depth_;  ///< sparse LiDAR depth image (0: none)
+  std::vector<std::pair<std::uint64_t, int>> lidar_keys_;  ///< (visual voxel, LiDAR point), sorted
+  std::vector<std::uint64_t> voxel_keys_, previous_keys_;
+  std::vector<PatchTarget> targets_;
+  std::vector<int> refresh_;
+  std::vector<float> scratch_;
+  int rejected_ = 0;
+  int raw_width_ = 0, raw_height_ = 0;  ///< image size before calibration.scale
+};
+
+}  // namespace hylivo::vio

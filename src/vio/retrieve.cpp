@@ -1,0 +1,183 @@
+// retrieveFromVisualSparseMap: grid selection, occlusion check, reference
+// observation, affine warp and patch-error gate.
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <hylivo/common/error.hpp>
+#include <hylivo/vio/sparse_direct.hpp>
+#include <hylivo/vio/warp.hpp>
+
+namespace hylivo::vio {
+
+namespace {
+
+std::size_t lidar_size(const lio::LidarFrameContext& lidar) {
+  if (lidar.points_world == nullptr) return 0;
+  const std::size_t n = lidar.points_world->size();
+  if ((lidar.normals_world != nullptr && lidar.normals_world->size() != n) ||
+      (lidar.on_plane != nullptr && lidar.on_plane->size() != n)) {
+    fail(ErrorCode::kInternal, "vio: LidarFrameContext has {} points but normals/on_plane of another size", n);
+  }
+  return n;
+}
+
+/// Index of the observation whose viewing direction is closest to the current one.
+int closest_view(const VisualPoint& p, const Eigen::Vector3d& p_world_cam) {
+  const Eigen::Vector3d cur = (p_world_cam - p.position).normalized();
+  int best = 0;
+  double best_cos = -2.0;
+  for (int i = 0; i < static_cast<int>(p.observations.size()); ++i) {
+    const double c = cur.dot((p.observations[static_cast<std::size_t>(i)].p_world_cam - p.position).normalized());
+    if (c > best_cos) {
+      best_cos = c;
+      best = i;
+    }
+  }
+  return best;
+}
+
+}  // namespace
+
+int SparseDirectUpdater::cell_of(const Eigen::Vector2d& px) const {
+  const int cx = std::clamp(static_cast<int>(px.x()) / cell_size_, 0, grid_cols_ - 1);
+  const int cy = std::clamp(static_cast<int>(px.y()) / cell_size_, 0, grid_rows_ - 1);
+  return cy * grid_cols_ + cx;
+}
+
+void SparseDirectUpdater::index_lidar(const lio::LidarFrameContext& lidar, const lio::State& state) {
+  Eigen::Matrix3d R;
+  Eigen::Vector3d t;
+  camera_pose(state, R, t);
+  std::fill(depth_.begin(), depth_.end(), 0.F);
+  lidar_keys_.clear();
+  const std::size_t n = lidar_size(lidar);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d& p = (*lidar.points_world)[i];
+    lidar_keys_.emplace_back(map_.key_of(p), static_cast<int>(i));
+    const Eigen::Vector3d pc = R * p + t;
+    Eigen::Vector2d uv;
+    if (!camera_.project(pc, uv) || !camera_.in_image(uv, 0.0)) continue;
+    float& d = depth_[static_cast<std::size_t>(static_cast<int>(uv.y()) * camera_.width() + static_cast<int>(uv.x()))];
+    if (d == 0.F || pc.z() < d) d = static_cast<float>(pc.z());
+  }
+  std::sort(lidar_keys_.begin(), lidar_keys_.end());
+  voxel_keys_.clear();
+  for (const auto& kv : lidar_keys_) {
+    if (voxel_keys_.empty() || voxel_keys_.back() != kv.first) voxel_keys_.push_back(kv.first);
+  }
+  voxel_keys_.insert(voxel_keys_.end(), previous_keys_.begin(), previous_keys_.end());
+  std::sort(voxel_keys_.begin(), voxel_keys_.end());
+  voxel_keys_.erase(std::unique(voxel_keys_.begin(), voxel_keys_.end()), voxel_keys_.end());
+}
+
+void SparseDirectUpdater::select_cells(const lio::State& state) {
+  Eigen::Matrix3d R;
+  Eigen::Vector3d t;
+  camera_pose(state, R, t);
+  std::fill(cell_depth_.begin(), cell_depth_.end(), std::numeric_limits<float>::infinity());
+  std::fill(cell_point_.begin(), cell_point_.end(), -1);
+  std::fill(cell_occupied_.begin(), cell_occupied_.end(), 0);
+  for (const std::uint64_t key : voxel_keys_) {
+    const std::vector<int>* indices = map_.voxel(key);
+    if (indices == nullptr) continue;
+    for (const int idx : *indices) {
+      const Eigen::Vector3d pc = R * map_.point(idx).position + t;
+      Eigen::Vector2d uv;
+      if (!camera_.project(pc, uv) || !camera_.in_image(uv, config_.border_px)) continue;
+      const auto c = static_cast<std::size_t>(cell_of(uv));
+      cell_occupied_[c] = 1;
+      if (pc.z() < cell_depth_[c]) {
+        cell_depth_[c] = static_cast<float>(pc.z());
+        cell_point_[c] = idx;
+      }
+    }
+  }
+}
+
+bool SparseDirectUpdater::occluded(const Eigen::Vector2d& px, double depth) const {
+  constexpr int kHalf = kPatchSize / 2;
+  const int u0 = static_cast<int>(px.x()), v0 = static_cast<int>(px.y());
+  for (int v = std::max(0, v0 - kHalf); v <= std::min(camera_.height() - 1, v0 + kHalf); ++v) {
+    for (int u = std::max(0, u0 - kHalf); u <= std::min(camera_.width() - 1, u0 + kHalf); ++u) {
+      const float d = depth_[static_cast<std::size_t>(v * camera_.width() + u)];
+      if (d > 0.F && std::abs(d - depth) > config_.occlusion_depth_jump_m) return true;
+    }
+  }
+  return false;
+}
+
+bool SparseDirectUpdater::make_target(int index, const lio::State& state, PatchTarget& t) const {
+  const VisualPoint& p = map_.point(index);
+  if (!p.alive || p.observations.empty()) return false;
+  Eigen::Matrix3d R;
+  Eigen::Vector3d tc;
+  camera_pose(state, R, tc);
+  const Eigen::Vector3d pc = R * p.position + tc;
+  Eigen::Vector2d uv;
+  if (!camera_.project(pc, uv) || !camera_.in_image(uv, config_.border_px)) return false;
+  const Eigen::Vector3d p_world_cam = -(R.transpose() * tc);
+  const int ref = p.reference >= 0 ? p.reference : closest_view(p, p_world_cam);
+  const Observation& obs = p.observations[static_cast<std::size_t>(ref)];
+  Eigen::Matrix2d A_cur_ref;
+  if (!affine_warp(camera_, obs, p.position, p.normal, R, tc, A_cur_ref)) return false;
+  t.valid_levels = warp_patches(obs, A_cur_ref, pyramid_.levels(), t.ref_patch.data());
+  if (t.valid_levels == 0) return false;
+  t.point = index;
+  t.cell = cell_of(uv);
+  t.p_world = p.position;
+  t.px = uv;
+  t.depth = pc.z();
+  t.inv_exposure_ref = obs.inv_exposure;
+  return true;
+}
+
+float SparseDirectUpdater::patch_error(const PatchTarget& t, double inv_exposure) const {
+  int level = 0;
+  while (level < pyramid_.levels() && ((t.valid_levels >> level) & 1U) == 0) ++level;
+  const cv::Mat& img = pyramid_.level(level);
+  const Eigen::Vector2d c = t.px * std::ldexp(1.0, -level);
+  if (!can_sample(img, c.x(), c.y(), kPatchHalf + 0.5)) return std::numeric_limits<float>::infinity();
+  const float* ref = t.ref_patch.data() + static_cast<std::ptrdiff_t>(level) * kPatchArea;
+  const auto tau = static_cast<float>(inv_exposure);
+  const auto tau_ref = static_cast<float>(t.inv_exposure_ref);
+  float e = 0.F;
+  for (int y = 0; y < kPatchSize; ++y) {
+    for (int x = 0; x < kPatchSize; ++x) {
+      const float r = tau * interpolate(img, c.x() + patch_offset(x), c.y() + patch_offset(y)) -
+                      tau_ref * ref[y * kPatchSize + x];
+      e += r * r;
+    }
+  }
+  return e;
+}
+
+std::span<const PatchTarget> SparseDirectUpdater::retrieve(const lio::LidarFrameContext& lidar,
+                                                          const lio::State& state) {
+  rejected_ = 0;
+  targets_.clear();
+  index_lidar(lidar, state);
+  select_cells(state);
+  const double max_error = config_.outlier_threshold * kPatchArea;
+  for (std::size_t c = 0; c < cell_point_.size(); ++c) {
+    const int idx = cell_point_[c];
+    if (idx < 0) continue;
+    PatchTarget& t = targets_.emplace_back();
+    if (!make_target(idx, state, t) || occluded(t.px, t.depth)) {
+      targets_.pop_back();
+      continue;
+    }
+    t.error = patch_error(t, state.inv_exposure);
+    if (!(t.error <= max_error)) {
+      targets_.pop_back();
+      ++rejected_;
+    }
+  }
+  previous_keys_.clear();
+  for (const PatchTarget& t : targets_) previous_keys_.push_back(map_.point(t.point).voxel);
+  std::sort(previous_keys_.begin(), previous_keys_.end());
+  previous_keys_.erase(std::unique(previous_keys_.begin(), previous_keys_.end()), previous_keys_.end());
+  return targets_;
+}
+
+}  // namespace hylivo::vio

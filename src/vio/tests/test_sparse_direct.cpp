@@ -1,0 +1,169 @@
+// The whole sparse-direct update on rendered images of a textured room with
+// known poses: it must recover a perturbed pose and follow an exposure change.
+#include <gtest/gtest.h>
+
+#include <hylivo/common/error.hpp>
+#include <hylivo/lio/manifold.hpp>
+#include <hylivo/vio/sparse_direct.hpp>
+
+#include "synthetic_scene.hpp"
+
+namespace hylivo::vio {
+namespace {
+
+struct Frame {
+  ImageFrame image;
+  std::vector<Eigen::Vector3d> points, normals;
+  std::vector<unsigned char> on_plane;
+  lio::LidarFrameContext context() const {
+    lio::LidarFrameContext c;
+    c.stamp = image.stamp;
+    c.points_world = &points;
+    c.normals_world = &normals;
+    c.on_plane = &on_plane;
+    return c;
+  }
+};
+
+lio::State pose(double x, double y, double yaw) {
+  lio::State s;
+  s.p_world_imu = Eigen::Vector3d(x, y, 1.5);
+  s.R_world_imu = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  s.P = lio::StateMatrix::Identity() * 1e-4;
+  s.P.block<3, 3>(lio::kRot, lio::kRot) *= 10.0;   // ~1.8 deg
+  s.P.block<3, 3>(lio::kPos, lio::kPos) *= 100.0;  // 10 cm
+  s.P(lio::kExp, lio::kExp) = 0.1;
+  return s;
+}
+
+class SparseDirectScene : public ::testing::Test {
+ protected:
+  SensorConfig sensors = testing::scene_sensors();
+  Camera camera{sensors.camera};
+  testing::Room room;
+
+  Frame render(const lio::State& truth, TimeNs stamp, double gain) const {
+    Frame f;
+    Eigen::Matrix3d R;
+    Eigen::Vector3d p;
+    testing::camera_of(sensors, truth, R, p);
+    f.image.stamp = stamp;
+    f.image.image = room.render(camera, R, p, gain);
+    room.scan(camera, R, p, 12, f.points, f.normals, f.on_plane);
+    return f;
+  }
+};
+
+double position_error(const lio::State& a, const lio::State& b) { return (a.p_world_imu - b.p_world_imu).norm(); }
+double rotation_error(const lio::State& a, const lio::State& b) {
+  return lio::log_so3(a.R_world_imu.transpose() * b.R_world_imu).norm();
+}
+
+TEST_F(SparseDirectScene, FirstFrameBuildsTheMapAndFillsStats) {
+  SparseDirectUpdater sd(sensors, VioConfig{});
+  lio::State x = pose(0.0, 0.0, 0.2);
+  const lio::State before = x;
+  const Frame f0 = render(x, 0, 1.0);
+  FrameStats stats;
+  sd.update(f0.image, f0.context(), x, stats);
+  EXPECT_GT(sd.map().size(), 200);  // most of the 17x23 cells get a point
+  EXPECT_EQ(stats.get(Column::kSparseMapSize), 0.0);
+  EXPECT_EQ(stats.get(Column::kVisualMapPoints), sd.map().size());
+  for (const Column c : {Column::kRetrieveMs, Column::kJacobianUpdateMs, Column::kGenerateMs,
+                         Column::kUpdateMapPointsMs, Column::kUpdateRefPatchMs, Column::kVioTotalMs}) {
+    EXPECT_TRUE(stats.has(c));
+  }
+  EXPECT_EQ(position_error(x, before), 0.0);  // nothing to update against yet
+}
+
+TEST_F(SparseDirectScene, RecoversAPerturbedPose) {
+  SparseDirectUpdater sd(sensors, VioConfig{});
+  lio::State x0 = pose(0.0, 0.0, 0.2);
+  const Frame f0 = render(x0, 0, 1.0);
+  FrameStats stats;
+  sd.update(f0.image, f0.context(), x0, stats);
+
+  const lio::State truth = pose(0.25, 0.1, 0.25);
+  const Frame f1 = render(truth, 100'000'000, 1.0);
+  lio::StateVector d = lio::StateVector::Zero();
+  d.segment<3>(lio::kRot) = Eigen::Vector3d(0.004, -0.006, 0.008);
+  d.segment<3>(lio::kPos) = Eigen::Vector3d(0.04, -0.03, 0.02);
+  lio::State x = lio::boxplus(truth, d);
+  const double p0 = position_error(x, truth), r0 = rotation_error(x, truth);
+  sd.update(f1.image, f1.context(), x, stats);
+  EXPECT_GT(stats.get(Column::kSparseMapSize), 100.0);
+  EXPECT_GT(stats.get(Column::kVioPatchesUsed), 100.0);
+  EXPECT_LT(position_error(x, truth), 0.15 * p0) << "from " << p0;
+  EXPECT_LT(rotation_error(x, truth), 0.15 * r0) << "from " << r0;
+  EXPECT_NEAR(x.inv_exposure, 1.0, 0.02);
+  EXPECT_LT(x.P(lio::kPos, lio::kPos), 1e-2);  // the posterior is tighter than the prior
+}
+
+TEST_F(SparseDirectScene, InverseExposureFollowsAGainChange) {
+  SparseDirectUpdater sd(sensors, VioConfig{});
+  lio::State x = pose(0.0, 0.0, -0.1);
+  const Frame f0 = render(x, 0, 1.0);
+  FrameStats stats;
+  sd.update(f0.image, f0.context(), x, stats);
+  // The image gets darker by 0.8 (shorter exposure): τ must rise to 1/0.8.
+  lio::State truth = pose(0.1, -0.05, -0.08);
+  const Frame f1 = render(truth, 100'000'000, 0.8);
+  lio::State x1 = truth;
+  sd.update(f1.image, f1.context(), x1, stats);
+  EXPECT_NEAR(x1.inv_exposure, 1.25, 0.03);
+  EXPECT_EQ(stats.get(Column::kExposureInv), x1.inv_exposure);
+  EXPECT_LT(position_error(x1, truth), 0.01);
+}
+
+TEST_F(SparseDirectScene, TracksASequenceWithoutDrift) {
+  SparseDirectUpdater sd(sensors, VioConfig{});
+  lio::State x = pose(0.0, 0.0, 0.0);
+  FrameStats stats;
+  double worst = 0.0;
+  for (int k = 0; k < 8; ++k) {
+    const lio::State truth = pose(0.06 * k, 0.02 * k, 0.03 * k);
+    // The prior: the truth offset by a constant 3 cm (a drifting LIO).
+    lio::State prior = truth;
+    prior.p_world_imu += Eigen::Vector3d(0.03, 0.0, 0.0);
+    prior.P = x.P;
+    prior.P.block<3, 3>(lio::kPos, lio::kPos) += Eigen::Matrix3d::Identity() * 1e-3;
+    prior.inv_exposure = x.inv_exposure;
+    x = k == 0 ? truth : prior;
+    const Frame f = render(truth, k * 100'000'000LL, 1.0);
+    sd.update(f.image, f.context(), x, stats);
+    if (k > 0) worst = std::max(worst, position_error(x, truth));
+  }
+  EXPECT_LT(worst, 0.01);
+  EXPECT_GT(sd.map().size(), 200);
+}
+
+TEST_F(SparseDirectScene, WrongImageSizeIsADataError) {
+  SparseDirectUpdater sd(sensors, VioConfig{});
+  ImageFrame bad;
+  bad.image = cv::Mat(100, 100, CV_8UC1, cv::Scalar(0));
+  EXPECT_THROW(sd.begin_frame(bad), Error);
+  VioConfig c;
+  c.pyramid_levels = 7;
+  EXPECT_THROW(SparseDirectUpdater(sensors, c), Error);
+}
+
+TEST(VisualMap, ObservationsAreCappedAndPointsEvicted) {
+  VisualMap map(0.5, 3, 2);
+  const Observation o;
+  const int a = map.add({0, 0, 0}, {0, 0, 1}, o, 0);
+  for (int i = 0; i < 5; ++i) map.add_observation(a, o);
+  EXPECT_EQ(map.point(a).observations.size(), 3U);
+  map.add({10, 0, 0}, {0, 0, 1}, o, 1);
+  map.add({0.1, 0, 0}, {0, 0, 1}, o, 2);
+  EXPECT_EQ(map.size(), 3);
+  ASSERT_NE(map.voxel(map.key_of({0.2, 0.2, 0.2})), nullptr);
+  EXPECT_EQ(map.voxel(map.key_of({0.2, 0.2, 0.2}))->size(), 2U);
+  map.evict({0, 0, 0}, 5.0, 3, 100);  // drops the far point
+  EXPECT_EQ(map.size(), 2);
+  map.evict({0, 0, 0}, 5.0, 200, 199);  // drops the point unseen since frame 0
+  EXPECT_EQ(map.size(), 1);
+  EXPECT_EQ(map.voxel(map.key_of({0.2, 0.2, 0.2}))->size(), 1U);
+}
+
+}  // namespace
+}  // namespace hylivo::vio
