@@ -1,5 +1,6 @@
 #include <hylivo/vio/photometric.hpp>
 
+#include <array>
 #include <cmath>
 
 #include <hylivo/common/so3.hpp>
@@ -29,13 +30,38 @@ bool patch_geometry(const Camera& camera, const cv::Mat& img, const CameraExtrin
   return true;
 }
 
+/// The patch and a 1-pixel border, bilinearly sampled around `centre`: all
+/// samples share one sub-pixel offset, so the weights are computed once.
+constexpr int kPadded = kPatchSize + 2;
+using PaddedPatch = std::array<float, kPadded * kPadded>;
+
+void sample_padded(const cv::Mat& img, const Eigen::Vector2d& centre, PaddedPatch& out) {
+  const double x0 = centre.x() - kPatchHalf - 1.0;
+  const double y0 = centre.y() - kPatchHalf - 1.0;
+  const int ix = static_cast<int>(std::floor(x0));
+  const int iy = static_cast<int>(std::floor(y0));
+  const auto ax = static_cast<float>(x0 - ix);
+  const auto ay = static_cast<float>(y0 - iy);
+  const float w00 = (1.F - ax) * (1.F - ay), w01 = ax * (1.F - ay), w10 = (1.F - ax) * ay, w11 = ax * ay;
+  const auto step = static_cast<std::size_t>(img.step[0]);
+  for (int y = 0; y < kPadded; ++y) {
+    const std::uint8_t* p = img.data + static_cast<std::size_t>(iy + y) * step + static_cast<std::size_t>(ix);
+    float* o = out.data() + y * kPadded;
+    for (int x = 0; x < kPadded; ++x) {
+      o[x] = w00 * static_cast<float>(p[x]) + w01 * static_cast<float>(p[x + 1]) +
+             w10 * static_cast<float>(p[step + x]) + w11 * static_cast<float>(p[step + x + 1]);
+    }
+  }
+}
+
 struct PixelSample {
   float value, gx, gy;
 };
 
-inline PixelSample sample(const cv::Mat& img, double u, double v) {
-  return {interpolate(img, u, v), 0.5F * (interpolate(img, u + 1.0, v) - interpolate(img, u - 1.0, v)),
-          0.5F * (interpolate(img, u, v + 1.0) - interpolate(img, u, v - 1.0))};
+/// Intensity and central-difference gradient of patch pixel (x, y).
+inline PixelSample at(const PaddedPatch& p, int x, int y) {
+  const float* c = p.data() + (y + 1) * kPadded + (x + 1);
+  return {c[0], 0.5F * (c[1] - c[-1]), 0.5F * (c[kPadded] - c[-kPadded])};
 }
 
 }  // namespace
@@ -48,10 +74,12 @@ bool patch_residuals(const Camera& camera, const ImagePyramid& pyramid, const Ca
   Matrix26 J_pose;
   if (!patch_geometry(camera, img, extrinsics, target, level, x, c, J_pose)) return false;
   const float* ref = target.ref_patch.data() + static_cast<std::ptrdiff_t>(level) * kPatchArea;
+  PaddedPatch padded;
+  sample_padded(img, c, padded);
   for (int y = 0; y < kPatchSize; ++y) {
     for (int xx = 0; xx < kPatchSize; ++xx) {
       const int i = y * kPatchSize + xx;
-      const PixelSample s = sample(img, c.x() + patch_offset(xx), c.y() + patch_offset(y));
+      const PixelSample s = at(padded, xx, y);
       r(i) = x.inv_exposure * s.value - target.inv_exposure_ref * ref[i];
       J.block<1, 6>(i, 0) = x.inv_exposure * (Eigen::RowVector2d(s.gx, s.gy) * J_pose);
       J(i, 6) = s.value;
@@ -77,10 +105,11 @@ int accumulate_level(const Camera& camera, const ImagePyramid& pyramid, const Ca
     // Moments of (∇I, I, r) over the patch.
     float gxx = 0.F, gxy = 0.F, gyy = 0.F, gxI = 0.F, gyI = 0.F, II = 0.F;
     float gxr = 0.F, gyr = 0.F, Ir = 0.F, rr = 0.F;
+    PaddedPatch padded;
+    sample_padded(img, c, padded);
     for (int y = 0; y < kPatchSize; ++y) {
-      const double v = c.y() + patch_offset(y);
       for (int xx = 0; xx < kPatchSize; ++xx) {
-        const PixelSample s = sample(img, c.x() + patch_offset(xx), v);
+        const PixelSample s = at(padded, xx, y);
         const float r = tau_f * s.value - tau_ref * ref[y * kPatchSize + xx];
         gxx += s.gx * s.gx;
         gxy += s.gx * s.gy;

@@ -4,6 +4,9 @@
 // FrameStats is reported as counters (median and mean over the run) next to
 // Google Benchmark's wall time per frame.
 #include <algorithm>
+#include <ctime>
+#include <map>
+#include <string>
 #include <vector>
 
 #include <benchmark/benchmark.h>
@@ -15,6 +18,18 @@
 namespace {
 
 using hylivo::vio::testing::Room;
+
+double thread_cpu_ms() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
 
 struct SequenceFrame {
   hylivo::ImageFrame image;
@@ -48,7 +63,12 @@ const std::vector<SequenceFrame>& sequence(const hylivo::SensorConfig& sensors) 
 void BM_SparseDirectFrame(benchmark::State& bm) {
   const hylivo::SensorConfig sensors = hylivo::vio::testing::scene_sensors();
   const auto& frames = sequence(sensors);
-  std::vector<double> vio_ms;
+  std::vector<double> vio_ms, cpu_ms;
+  std::map<std::string, std::vector<double>> stage_ms;
+  const std::pair<hylivo::Column, const char*> stages[] = {
+      {hylivo::Column::kRetrieveMs, "retrieve"},       {hylivo::Column::kJacobianUpdateMs, "jacobian_update"},
+      {hylivo::Column::kGenerateMs, "generate"},       {hylivo::Column::kUpdateMapPointsMs, "update_points"},
+      {hylivo::Column::kUpdateRefPatchMs, "ref_patch"}};
   std::unique_ptr<hylivo::vio::SparseDirectUpdater> sd;
   std::size_t k = 0;
   hylivo::lio::State x;
@@ -69,13 +89,21 @@ void BM_SparseDirectFrame(benchmark::State& bm) {
     lidar.normals_world = &f.normals;
     lidar.on_plane = &f.on_plane;
     hylivo::FrameStats stats;
+    const double cpu0 = thread_cpu_ms();
     sd->update(f.image, lidar, x, stats);
-    if (k % frames.size() != 0) vio_ms.push_back(stats.get(hylivo::Column::kVioTotalMs));
+    const double cpu = thread_cpu_ms() - cpu0;
+    if (k % frames.size() != 0) {
+      vio_ms.push_back(stats.get(hylivo::Column::kVioTotalMs));
+      cpu_ms.push_back(cpu);
+      for (const auto& [column, name] : stages) stage_ms[name].push_back(stats.get(column));
+      stage_ms["patches_used"].push_back(stats.get(hylivo::Column::kVioPatchesUsed));
+    }
     ++k;
   }
   if (!vio_ms.empty()) {
-    std::sort(vio_ms.begin(), vio_ms.end());
-    bm.counters["median_vio_ms"] = vio_ms[vio_ms.size() / 2];
+    bm.counters["median_vio_ms"] = median(vio_ms);
+    bm.counters["median_cpu_ms"] = median(cpu_ms);
+    for (const auto& [name, values] : stage_ms) bm.counters[name] = median(values);
     double sum = 0.0;
     for (const double v : vio_ms) sum += v;
     bm.counters["mean_vio_ms"] = sum / static_cast<double>(vio_ms.size());
