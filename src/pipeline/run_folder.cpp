@@ -37,23 +37,26 @@ std::string run_command(const std::string& command) {
 }
 }  // namespace
 
-RunFolder::RunFolder(const std::filesystem::path& dir) : dir_(dir), columns_(kColumnCount) {
+namespace {
+std::filesystem::path created(const std::filesystem::path& dir) {
   std::error_code ec;
-  std::filesystem::create_directories(dir_, ec);
-  if (ec) fail(ErrorCode::kIo, "cannot create output folder '{}': {}", dir_.string(), ec.message());
-  trajectory_ = open_for_writing(dir_ / "trajectory.tum");
+  std::filesystem::create_directories(dir, ec);
+  if (ec) fail(ErrorCode::kIo, "cannot create output folder '{}': {}", dir.string(), ec.message());
+  return dir;
+}
+}  // namespace
+
+RunFolder::RunFolder(const std::filesystem::path& dir)
+    : dir_(created(dir)), trajectory_(dir_ / "trajectory.tum"), columns_(kColumnCount) {
   frames_ = open_for_writing(dir_ / "frames.csv");
   const std::string header = frame_stats_csv_header();
   std::fputs(header.c_str(), frames_);
   std::fflush(frames_);
-  std::fputs("# timestamp_s tx ty tz qx qy qz qw  (IMU/body frame in the world)\n", trajectory_);
-  std::fflush(trajectory_);
   line_.reserve(4096);
   for (auto& c : columns_) c.reserve(8192);
 }
 
 RunFolder::~RunFolder() {
-  if (trajectory_ != nullptr) std::fclose(trajectory_);
   if (frames_ != nullptr) std::fclose(frames_);
 }
 
@@ -63,12 +66,7 @@ void RunFolder::write_config(const Config& config) const {
   if (!out) fail(ErrorCode::kIo, "cannot write '{}'", (dir_ / "config.yaml").string());
 }
 
-void RunFolder::on_pose(const StampedPose& pose) {
-  const Eigen::Quaterniond q = pose.q_world_body.normalized();
-  std::fprintf(trajectory_, "%.9f %.6f %.6f %.6f %.9f %.9f %.9f %.9f\n", to_seconds(pose.stamp),
-               pose.p_world_body.x(), pose.p_world_body.y(), pose.p_world_body.z(), q.x(), q.y(), q.z(), q.w());
-  std::fflush(trajectory_);
-}
+void RunFolder::on_pose(const StampedPose& pose) { trajectory_.write(pose); }
 
 void RunFolder::on_frame(const FrameStats& stats) {
   line_.clear();

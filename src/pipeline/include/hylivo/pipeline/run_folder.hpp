@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include <hylivo/common/frame_stats.hpp>
+#include <hylivo/io/trajectory_io.hpp>
 #include <hylivo/pipeline/config.hpp>
 #include <hylivo/pipeline/output_sink.hpp>
 
@@ -44,7 +45,7 @@ class RunFolder final : public OutputSink {
 
  private:
   std::filesystem::path dir_;
-  std::FILE* trajectory_ = nullptr;
+  io::TumWriter trajectory_;
   std::FILE* frames_ = nullptr;
   std::string line_;
   std::vector<std::vector<double>> columns_;
