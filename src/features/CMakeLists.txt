@@ -26,3 +26,25 @@ hylivo_test(features
     tests/test_superpoint.cpp
     tests/test_xfeat.cpp
   DEPS hylivo::features)
+
+hylivo_benchmark(features SOURCES bench/bench_features.cpp DEPS hylivo::features)
+
+# Smoke tests of the CLI commands of this module (apps/hylivo/cmd_models.cpp, cmd_match.cpp).
+if(HYLIVO_BUILD_TESTS)
+  set(_images ${PROJECT_SOURCE_DIR}/../shared/testdata/superpoint)
+  add_test(NAME features.cli.models COMMAND hylivo models --no-checksum)
+  set_tests_properties(features.cli.models PROPERTIES
+    PASS_REGULAR_EXPRESSION "superpoint +(found|MISSING).*superpoint_lightglue +(found|MISSING)")
+  foreach(pair orb_hd xfeat_mnn)
+    add_test(NAME features.cli.match_${pair}
+      COMMAND sh -c "$<TARGET_FILE:hylivo> match ${_images}/image1.png ${_images}/image2.png --pair ${pair} --out ${CMAKE_CURRENT_BINARY_DIR}/cli_match && test -s ${CMAKE_CURRENT_BINARY_DIR}/cli_match/matches_${pair}.png")
+    set_tests_properties(features.cli.match_${pair} PROPERTIES
+      PASS_REGULAR_EXPRESSION "matches [1-9][0-9]+: match")
+  endforeach()
+  add_test(NAME features.cli.match_unknown_pair
+    COMMAND hylivo match ${_images}/image1.png ${_images}/image2.png --pair sift --out ${CMAKE_CURRENT_BINARY_DIR}/cli_match)
+  set_tests_properties(features.cli.match_unknown_pair PROPERTIES PASS_REGULAR_EXPRESSION "unknown feature pair 'sift'")
+  add_test(NAME features.cli.match_missing_image
+    COMMAND hylivo match /nonexistent/a.png ${_images}/image2.png --out ${CMAKE_CURRENT_BINARY_DIR}/cli_match)
+  set_tests_properties(features.cli.match_missing_image PROPERTIES PASS_REGULAR_EXPRESSION "does not exist")
+endif()

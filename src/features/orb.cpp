@@ -1,7 +1,6 @@
 #include <hylivo/features/orb.hpp>
 
 #include <algorithm>
-#include <bit>
 #include <cstring>
 #include <limits>
 
@@ -36,7 +35,9 @@ void OrbExtractor::extract(const cv::Mat& image, Features& out) {
   out.image_size = image.size();
 }
 
-int hamming_distance(const std::uint8_t* a, const std::uint8_t* b, int bytes) {
+namespace {
+
+[[gnu::always_inline]] inline int distance_body(const std::uint8_t* a, const std::uint8_t* b, int bytes) {
   int distance = 0;
   int i = 0;
   for (; i + 8 <= bytes; i += 8) {
@@ -44,17 +45,64 @@ int hamming_distance(const std::uint8_t* a, const std::uint8_t* b, int bytes) {
     std::uint64_t wb = 0;
     std::memcpy(&wa, a + i, 8);
     std::memcpy(&wb, b + i, 8);
-    distance += std::popcount(wa ^ wb);
+    distance += __builtin_popcountll(wa ^ wb);
   }
-  for (; i < bytes; ++i) distance += std::popcount(static_cast<unsigned>(a[i] ^ b[i]));
+  for (; i < bytes; ++i) distance += __builtin_popcount(static_cast<unsigned>(a[i] ^ b[i]));
   return distance;
 }
+
+/// Distances of one row of A to every row of B: the hot loop, compiled twice
+/// (with the POPCNT instruction where the CPU has it, and portable).
+template <class Fold>
+[[gnu::always_inline]] inline void row_body(const std::uint8_t* row_a, const cv::Mat& db, Fold&& fold) {
+  for (int j = 0; j < db.rows; ++j) fold(j, distance_body(row_a, db.ptr<std::uint8_t>(j), db.cols));
+}
+
+bool has_popcnt() {
+  static const bool available = __builtin_cpu_supports("popcnt");
+  return available;
+}
+
+}  // namespace
+
+int hamming_distance(const std::uint8_t* a, const std::uint8_t* b, int bytes) { return distance_body(a, b, bytes); }
 
 HammingMatcher::HammingMatcher(const HammingConfig& config) : config_(config) {
   if (config.ratio < 0.0 || config.ratio > 1.0) {
     fail(ErrorCode::kConfig, "features.hamming.ratio must be in [0, 1] (0 disables the ratio test), got {}",
          config.ratio);
   }
+}
+
+template <class Fold>
+[[gnu::always_inline]] inline void for_each_distance(const cv::Mat& da, const cv::Mat& db, Fold&& fold) {
+  for (int i = 0; i < da.rows; ++i) {
+    row_body(da.ptr<std::uint8_t>(i), db, [&](int j, int d) { fold(i, j, d); });
+  }
+}
+
+void HammingMatcher::fold(int i, int j, int d) {
+  Best& bi = best_of_a_[static_cast<std::size_t>(i)];
+  if (d < bi.distance) {
+    bi.second = bi.distance;
+    bi.distance = d;
+    bi.index = j;
+  } else if (d < bi.second) {
+    bi.second = d;
+  }
+  Best& bj = best_of_b_[static_cast<std::size_t>(j)];
+  if (d < bj.distance) {
+    bj.distance = d;
+    bj.index = i;
+  }
+}
+
+__attribute__((target("popcnt"))) void HammingMatcher::nearest_popcnt(const cv::Mat& da, const cv::Mat& db) {
+  for_each_distance(da, db, [this](int i, int j, int d) { fold(i, j, d); });
+}
+
+void HammingMatcher::nearest_portable(const cv::Mat& da, const cv::Mat& db) {
+  for_each_distance(da, db, [this](int i, int j, int d) { fold(i, j, d); });
 }
 
 void HammingMatcher::match(const Features& a, const Features& b, std::vector<Match>& out) {
@@ -69,24 +117,10 @@ void HammingMatcher::match(const Features& a, const Features& b, std::vector<Mat
   constexpr int kFar = std::numeric_limits<int>::max();
   best_of_a_.assign(static_cast<std::size_t>(da.rows), Best{-1, kFar, kFar});
   best_of_b_.assign(static_cast<std::size_t>(db.rows), Best{-1, kFar, kFar});
-  for (int i = 0; i < da.rows; ++i) {
-    const std::uint8_t* row_a = da.ptr<std::uint8_t>(i);
-    Best& bi = best_of_a_[static_cast<std::size_t>(i)];
-    for (int j = 0; j < db.rows; ++j) {
-      const int d = hamming_distance(row_a, db.ptr<std::uint8_t>(j), da.cols);
-      if (d < bi.distance) {
-        bi.second = bi.distance;
-        bi.distance = d;
-        bi.index = j;
-      } else if (d < bi.second) {
-        bi.second = d;
-      }
-      Best& bj = best_of_b_[static_cast<std::size_t>(j)];
-      if (d < bj.distance) {
-        bj.distance = d;
-        bj.index = i;
-      }
-    }
+  if (has_popcnt()) {
+    nearest_popcnt(da, db);
+  } else {
+    nearest_portable(da, db);
   }
   const float bits = static_cast<float>(8 * da.cols);
   for (int i = 0; i < da.rows; ++i) {

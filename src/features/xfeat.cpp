@@ -29,23 +29,25 @@ void unit_feats(const XFeatDense& d, std::vector<float>& out) {
 }
 
 /// Step 2: max-subtracted softmax over 65, dustbin dropped, depth-to-space.
-void keypoint_heatmap(const XFeatDense& d, cv::Mat& heat) {
-  heat.create(d.hc * kCell, d.wc * kCell, CV_32F);
-  const std::size_t plane = static_cast<std::size_t>(d.hc) * static_cast<std::size_t>(d.wc);
-  float e[kLogits];
-  for (int cy = 0; cy < d.hc; ++cy) {
-    for (int cx = 0; cx < d.wc; ++cx) {
-      const std::size_t cell = static_cast<std::size_t>(cy) * static_cast<std::size_t>(d.wc) + static_cast<std::size_t>(cx);
-      float m = d.keypoints[cell];
-      for (int c = 1; c < kLogits; ++c) m = std::max(m, d.keypoints[static_cast<std::size_t>(c) * plane + cell]);
-      float sum = 0.F;
-      for (int c = 0; c < kLogits; ++c) {
-        e[c] = std::exp(d.keypoints[static_cast<std::size_t>(c) * plane + cell] - m);
-        sum += e[c];
-      }
-      for (int c = 0; c < kLogits - 1; ++c) {
-        heat.at<float>(cy * kCell + c / kCell, cx * kCell + c % kCell) = e[c] / sum;
-      }
+/// Vectorised over cells: `logits` is viewed as a 65 x (hc * wc) matrix.
+void keypoint_heatmap(const XFeatDense& d, XFeatScratch& s) {
+  const int plane = d.hc * d.wc;
+  const cv::Mat logits(kLogits, plane, CV_32F, const_cast<float*>(d.keypoints));
+  cv::reduce(logits, s.cell_max, 0, cv::REDUCE_MAX);
+  cv::repeat(s.cell_max, kLogits, 1, s.repeated);
+  cv::subtract(logits, s.repeated, s.softmax);
+  cv::exp(s.softmax, s.softmax);
+  cv::reduce(s.softmax, s.cell_sum, 0, cv::REDUCE_SUM);
+  s.heat.create(d.hc * kCell, d.wc * kCell, CV_32F);
+  const float* sum = s.cell_sum.ptr<float>();
+  for (int c = 0; c < kLogits - 1; ++c) {
+    const float* e = s.softmax.ptr<float>(c);
+    const int dy = c / kCell;
+    const int dx = c % kCell;
+    for (int cy = 0; cy < d.hc; ++cy) {
+      float* row = s.heat.ptr<float>(cy * kCell + dy) + dx;
+      const int base = cy * d.wc;
+      for (int cx = 0; cx < d.wc; ++cx) row[cx * kCell] = e[base + cx] / sum[base + cx];
     }
   }
 }
@@ -93,7 +95,7 @@ void candidates_and_scores(const XFeatDense& d, const XFeatConfig& cfg, XFeatScr
 
 void xfeat_postprocess(const XFeatDense& dense, const XFeatConfig& config, XFeatScratch& s, Features& out) {
   unit_feats(dense, s.unit_feats);
-  keypoint_heatmap(dense, s.heat);
+  keypoint_heatmap(dense, s);
   candidates_and_scores(dense, config, s);
   const int w = s.heat.cols;
   const int h = s.heat.rows;

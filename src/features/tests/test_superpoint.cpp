@@ -112,12 +112,14 @@ TEST_F(SuperPointReference, OtherImageSizesAreResizedAndScaledBack) {
   cv::resize(gray_image(1), big, cv::Size(1280, 960), 0, 0, cv::INTER_NEAREST);
   Features f;
   extractor().extract(big, f);
-  Features ref;
-  extractor().extract(gray_image(1), ref);
   EXPECT_EQ(f.image_size, cv::Size(1280, 960));
-  ASSERT_EQ(f.keypoints.size(), ref.keypoints.size());  // INTER_AREA 2:1 restores the image exactly
-  EXPECT_FLOAT_EQ(f.keypoints[0].x, 2.F * ref.keypoints[0].x);
-  EXPECT_FLOAT_EQ(f.keypoints[0].y, 2.F * ref.keypoints[0].y);
+  // INTER_AREA 2:1 restores image 1 exactly, so the keypoints are the reference ones, doubled.
+  const auto ref = SafeTensors::load(testdata("superpoint/sparse.safetensors")).f32("keypoints1");
+  ASSERT_EQ(f.keypoints.size(), ref.size() / 3);
+  for (std::size_t k = 0; k < f.keypoints.size(); k += 97) {
+    EXPECT_FLOAT_EQ(f.keypoints[k].x, 2.F * ref[3 * k]);
+    EXPECT_FLOAT_EQ(f.keypoints[k].y, 2.F * ref[3 * k + 1]);
+  }
 }
 
 }  // namespace

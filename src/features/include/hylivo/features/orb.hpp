@@ -38,6 +38,10 @@ class HammingMatcher final : public Matcher {
     int distance = 0;
     int second = 0;
   };
+  void fold(int i, int j, int distance);
+  void nearest_popcnt(const cv::Mat& da, const cv::Mat& db);
+  void nearest_portable(const cv::Mat& da, const cv::Mat& db);
+
   HammingConfig config_;
   std::vector<Best> best_of_a_;
   std::vector<Best> best_of_b_;

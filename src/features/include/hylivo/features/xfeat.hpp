@@ -29,7 +29,8 @@ struct XFeatDense {
 
 /// Reusable buffers of the post-processing.
 struct XFeatScratch {
-  cv::Mat heat;     ///< H x W keypoint heatmap (CV_32F)
+  cv::Mat softmax, repeated, cell_max, cell_sum;  ///< 65 x cells (2), 1 x cells (2)
+  cv::Mat heat;                         ///< H x W keypoint heatmap (CV_32F)
   cv::Mat local_max;  ///< 5 x 5 max filter of heat
   std::vector<std::int32_t> candidates;
   std::vector<float> scores;  ///< per candidate
