@@ -4,5 +4,5 @@ hylivo_library(hybrid
 
 hylivo_test(hybrid
   SOURCES tests/test_pose_ransac.cpp tests/test_lidar_association.cpp tests/test_tracks.cpp
-          tests/test_frontend.cpp
+          tests/test_frontend.cpp tests/test_hybrid_updater.cpp
   DEPS hylivo::hybrid)

@@ -241,6 +241,7 @@ void HybridUpdater::update(const ImageFrame& image, const lio::LidarFrameContext
   validate(state, stats);
   lap.restart();
   select_targets(state);
+  lidar_prior_ = state;
   photometric_update(in_view, state);
   stats.set(Column::kJacobianUpdateMs, lap.lap_ms());
   local_mapping(lidar, state);

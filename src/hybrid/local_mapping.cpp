@@ -7,11 +7,13 @@
 
 namespace hylivo::hybrid {
 
-void HybridUpdater::project_lidar(const lio::LidarFrameContext& lidar, const lio::State& state) {
+void HybridUpdater::project_lidar(const lio::LidarFrameContext& lidar) {
   lidar_pixels_.clear();
   lidar_depth_.clear();
   if (lidar.points_world != nullptr) {
-    const CameraPose pose = camera_pose(state);
+    // The scan was placed in the world with the LiDAR posterior; it is rigid
+    // with the body, so it is seen from the camera with that pose.
+    const CameraPose pose = camera_pose(lidar_prior_);
     for (const Eigen::Vector3d& p : *lidar.points_world) {
       const Eigen::Vector3d pc = pose.R_cam_world * p + pose.t_cam_world;
       Eigen::Vector2d uv;
@@ -26,23 +28,34 @@ void HybridUpdater::project_lidar(const lio::LidarFrameContext& lidar, const lio
 
 namespace {
 
+/// The body motion of the camera update applied to the scan, p' = T_post · T_prior⁻¹ · p
+/// (identity when the camera update was skipped or undone).
+struct Replace {
+  Eigen::Matrix3d dR;
+  Eigen::Vector3d dt;
+  Replace(const lio::State& prior, const lio::State& post)
+      : dR(post.R_world_imu * prior.R_world_imu.transpose()), dt(post.p_world_imu - dR * prior.p_world_imu) {}
+  [[nodiscard]] Eigen::Vector3d point(const Eigen::Vector3d& p) const { return dR * p + dt; }
+};
+
 /// The plane normal of LiDAR point i, or (no plane) the direction to the camera.
-Eigen::Vector3d point_normal(const lio::LidarFrameContext& lidar, std::size_t i, const Eigen::Vector3d& camera) {
+Eigen::Vector3d point_normal(const lio::LidarFrameContext& lidar, std::size_t i, const Eigen::Vector3d& p_world,
+                             const Eigen::Vector3d& camera, const Eigen::Matrix3d& dR) {
   if (lidar.normals_world != nullptr && lidar.on_plane != nullptr && (*lidar.on_plane)[i] != 0 &&
       (*lidar.normals_world)[i].squaredNorm() > 0.5) {
-    return (*lidar.normals_world)[i];
+    return dR * (*lidar.normals_world)[i];
   }
-  return (camera - (*lidar.points_world)[i]).normalized();
+  return (camera - p_world).normalized();
 }
 
 }  // namespace
 
 void HybridUpdater::local_mapping(const lio::LidarFrameContext& lidar, const lio::State& state) {
-  project_lidar(lidar, state);
+  project_lidar(lidar);
   if (lidar_pixels_.empty()) return;
   const CameraPose pose = camera_pose(state);
   const Eigen::Vector3d camera_centre = -pose.R_cam_world.transpose() * pose.t_cam_world;
-  const auto& points = *lidar.points_world;
+  const Replace replace(lidar_prior_, state);
   const auto& keypoints = current_.features.keypoints;
   auto assign = [&](int keypoint, int map_index) {
     current_.map_point[static_cast<std::size_t>(keypoint)] = map_index;
@@ -50,7 +63,8 @@ void HybridUpdater::local_mapping(const lio::LidarFrameContext& lidar, const lio
   };
   auto create = [&](int keypoint, int lidar_index) {
     const auto i = static_cast<std::size_t>(lidar_index);
-    const int id = sd_.add_map_point(points[i], point_normal(lidar, i, camera_centre), state);
+    const Eigen::Vector3d p = replace.point((*lidar.points_world)[i]);
+    const int id = sd_.add_map_point(p, point_normal(lidar, i, p, camera_centre, replace.dR), state);
     if (id < 0) return;
     assign(keypoint, id);
     ++info_.created;
@@ -66,8 +80,8 @@ void HybridUpdater::local_mapping(const lio::LidarFrameContext& lidar, const lio
     if (idx == LidarAssociation::kNone) continue;
     lidar_used_[static_cast<std::size_t>(idx)] = 1;
     const auto map_index = static_cast<int>(corr.map_point);
-    if ((points[static_cast<std::size_t>(idx)] - sd_.map().point(map_index).position).norm() <=
-        config_.refresh_distance_m) {
+    const Eigen::Vector3d p = replace.point((*lidar.points_world)[static_cast<std::size_t>(idx)]);
+    if ((p - sd_.map().point(map_index).position).norm() <= config_.refresh_distance_m) {
       assign(corr.keypoint, map_index);
       ++info_.carried;
     } else {

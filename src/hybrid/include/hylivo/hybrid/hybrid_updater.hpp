@@ -65,7 +65,7 @@ class HybridUpdater : public lio::VisualUpdater {
   /// Feature extraction of `image` (only reads it). Call it before update()
   /// of the same image, possibly on another thread while the LiDAR update
   /// runs, never concurrently with update(). Without it, update() extracts.
-  void prepare(const ImageFrame& image);
+  void prepare(const ImageFrame& image) override;
 
   void update(const ImageFrame& image, const lio::LidarFrameContext& lidar, lio::State& state,
               FrameStats& stats) override;
@@ -83,7 +83,7 @@ class HybridUpdater : public lio::VisualUpdater {
   void photometric_update(std::span<const vio::PatchTarget> in_view, lio::State& state);
   bool reject_update(const lio::State& prior, const lio::State& posterior, bool check_inliers);
   void local_mapping(const lio::LidarFrameContext& lidar, const lio::State& state);
-  void project_lidar(const lio::LidarFrameContext& lidar, const lio::State& state);
+  void project_lidar(const lio::LidarFrameContext& lidar);
   [[nodiscard]] bool anchor_valid(MapPointId id, const Eigen::Vector3d& anchor) const;
   double inlier_rms(const CameraPose& pose) const;
 
@@ -115,6 +115,7 @@ class HybridUpdater : public lio::VisualUpdater {
   std::vector<unsigned char> lidar_used_;
   std::vector<int> order_;
   vio::SparseDirectResult sd_result_;
+  lio::State lidar_prior_;  ///< the state the LiDAR points were placed with (before the camera update)
   HybridFrameInfo info_;
 };
 

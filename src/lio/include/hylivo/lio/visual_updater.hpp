@@ -30,6 +30,11 @@ struct LidarFrameContext {
 class VisualUpdater {
  public:
   virtual ~VisualUpdater() = default;
+  /// Optional work that needs only the image (e.g. feature extraction). The
+  /// pipeline may run it concurrently with the LiDAR update of the same
+  /// stamp, never concurrently with update(); update() must give the same
+  /// result whether or not prepare() ran first.
+  virtual void prepare(const ImageFrame& /*image*/) {}
   /// Runs the camera update on `state` in place and fills its stats columns.
   virtual void update(const ImageFrame& image, const LidarFrameContext& lidar, State& state,
                       FrameStats& stats) = 0;

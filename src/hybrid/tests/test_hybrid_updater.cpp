@@ -1,0 +1,146 @@
+// The hybrid updater on a textured ground plane (ORB + Hamming): it keeps an
+// accurate prior accurate, corrects a LiDAR-like drift along an unobserved
+// axis, does no harm on images without usable structure, and gives the same
+// result whether prepare() ran first or not.
+#include <cstdio>
+#include <cstdlib>
+
+#include <gtest/gtest.h>
+
+#include <hylivo/common/error.hpp>
+#include <hylivo/hybrid/hybrid_updater.hpp>
+
+#include "plane_scene.hpp"
+
+namespace hylivo::hybrid {
+namespace {
+
+constexpr double kDt = 0.1;
+
+std::unique_ptr<HybridUpdater> make(const testing::PlaneScene& scene) {
+  features::FeaturesConfig fc;
+  return make_hybrid_updater("orb_hd", scene.sensors(), vio::VioConfig{}, fc, HybridConfig{});
+}
+
+struct Step {
+  double error_m = 0.0;       ///< position error after the update
+  double prior_error_m = 0.0;
+  FrameStats stats;
+  UpdateOutcome outcome = UpdateOutcome::kNoCorrespondences;
+};
+
+/// Runs `frames` camera frames. The prior of frame k is the true motion
+/// applied to the posterior of frame k-1 plus `drift_x` along x (an
+/// unobservable LiDAR direction); the scan is placed with that prior, as
+/// the LIO step would. `garbage`: every image is noise.
+std::vector<Step> run(HybridUpdater& updater, testing::PlaneScene& scene, int frames, double drift_x,
+                      bool garbage = false, bool prepare_first = false) {
+  std::vector<Step> out;
+  Eigen::Vector3d error = Eigen::Vector3d::Zero();
+  cv::RNG rng(3);
+  for (int k = 0; k < frames; ++k) {
+    const double t = k * kDt;
+    const lio::State truth = scene.truth(t);
+    lio::State state = truth;
+    error.x() += k > 0 ? drift_x : 0.0;
+    state.p_world_imu += error;
+    scene.scan(truth, 0.02);
+    // Scan points placed with the prior pose: shifted by the prior's error.
+    std::vector<Eigen::Vector3d> shifted = *scene.context(0).points_world;
+    for (auto& p : shifted) p += error;
+    lio::LidarFrameContext ctx = scene.context(truth.stamp);
+    ctx.points_world = &shifted;
+    ImageFrame image = scene.render(truth, truth.stamp);
+    if (garbage) rng.fill(image.image, cv::RNG::UNIFORM, 0, 255);
+    Step s;
+    s.stats.stamp = truth.stamp;
+    s.prior_error_m = error.norm();
+    if (prepare_first) updater.prepare(image);
+    updater.update(image, ctx, state, s.stats);
+    error = state.p_world_imu - truth.p_world_imu;
+    s.error_m = error.norm();
+    s.outcome = updater.last_info().outcome;
+    if (std::getenv("HYBRID_TEST_VERBOSE") != nullptr) {
+      const HybridFrameInfo& i = updater.last_info();
+      std::printf("k=%d prior=%.4f post=%.4f outcome=%d corr=%d inl=%d patches=%d carried=%d created=%d rms %.2f->%.2f feat=%.0f\n", k,
+                  s.prior_error_m, s.error_m, static_cast<int>(i.outcome), i.correspondences, i.inliers, i.patches,
+                  i.carried, i.created, i.prior_rms_px, i.post_rms_px, s.stats.get(Column::kFeatureNum));
+    }
+    out.push_back(s);
+  }
+  return out;
+}
+
+TEST(HybridUpdater, KeepsAnAccuratePriorAccurate) {
+  testing::PlaneScene scene;
+  auto updater = make(scene);
+  const auto steps = run(*updater, scene, 12, 0.0);
+  int applied = 0;
+  for (std::size_t k = 0; k < steps.size(); ++k) {
+    EXPECT_LT(steps[k].error_m, 0.01) << "frame " << k;
+    applied += steps[k].outcome == UpdateOutcome::kApplied ? 1 : 0;
+  }
+  EXPECT_GE(applied, 9);
+  const FrameStats& f = steps.back().stats;
+  EXPECT_GT(f.get(Column::kFeatureNum), 300.0);
+  EXPECT_GT(f.get(Column::kInitialMatches), 50.0);
+  EXPECT_GT(f.get(Column::kInlierMatches), 0.8 * f.get(Column::kInitialMatches));
+  EXPECT_GT(f.get(Column::kSparseMapSize), 20.0);
+  for (const Column c : {Column::kFeatureExtractionMs, Column::kMatchingMs, Column::kGeometricValidationMs,
+                         Column::kRetrieveMs, Column::kJacobianUpdateMs, Column::kGenerateMs,
+                         Column::kUpdateMapPointsMs, Column::kUpdateRefPatchMs, Column::kVioTotalMs}) {
+    EXPECT_TRUE(f.has(c)) << kColumnNames[static_cast<std::size_t>(c)];
+  }
+  EXPECT_EQ(steps.front().stats.get(Column::kInitialMatches), 0.0);  // nothing to match on the first frame
+}
+
+TEST(HybridUpdater, CorrectsDriftAlongAnUnobservedAxis) {
+  testing::PlaneScene scene;
+  auto updater = make(scene);
+  const int frames = 20;
+  const double drift = 0.02;  // 2 cm per frame: 38 cm after 20 frames without the camera
+  const auto steps = run(*updater, scene, frames, drift);
+  for (std::size_t k = 1; k < steps.size(); ++k) {
+    EXPECT_EQ(steps[k].outcome, UpdateOutcome::kApplied) << "frame " << k;
+    EXPECT_LT(steps[k].error_m, 0.1 * drift) << "frame " << k << ", prior error " << steps[k].prior_error_m;
+  }
+}
+
+TEST(HybridUpdater, DoesNoHarmWithoutUsableImages) {
+  testing::PlaneScene scene;
+  auto updater = make(scene);
+  const auto steps = run(*updater, scene, 8, 0.0, /*garbage=*/true);
+  for (const Step& s : steps) {
+    EXPECT_LT(s.error_m, 1e-3);
+    EXPECT_NE(s.outcome, UpdateOutcome::kApplied);
+  }
+}
+
+TEST(HybridUpdater, PrepareFirstGivesTheSameResult) {
+  testing::PlaneScene scene;
+  auto a = make(scene);
+  auto b = make(scene);
+  const auto sa = run(*a, scene, 5, 0.01, false, false);
+  const auto sb = run(*b, scene, 5, 0.01, false, true);
+  for (std::size_t k = 0; k < sa.size(); ++k) {
+    EXPECT_EQ(sa[k].error_m, sb[k].error_m) << "frame " << k;
+    EXPECT_EQ(sa[k].stats.get(Column::kInlierMatches), sb[k].stats.get(Column::kInlierMatches));
+  }
+}
+
+TEST(HybridUpdater, UnknownFrontendIsAConfigError) {
+  testing::PlaneScene scene;
+  try {
+    make_hybrid_updater("orb_xx", scene.sensors(), vio::VioConfig{}, features::FeaturesConfig{}, HybridConfig{});
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ErrorCode::kConfig);
+  }
+  HybridConfig bad;
+  bad.lidar_window_px = 2;
+  EXPECT_THROW(make_hybrid_updater("orb_hd", scene.sensors(), vio::VioConfig{}, features::FeaturesConfig{}, bad),
+               Error);
+}
+
+}  // namespace
+}  // namespace hylivo::hybrid
