@@ -18,6 +18,7 @@ hylivo_library(glue
 hylivo_test(glue
   SOURCES
     tests/test_converter.cpp
+    tests/test_full_size.cpp
     tests/test_lighterglue.cpp
     tests/test_lightglue_random.cpp
     tests/test_matchers.cpp

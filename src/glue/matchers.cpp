@@ -79,7 +79,7 @@ void SuperGlueMatcher::match(const features::Features& a, const features::Featur
 LightGlueWeights load_lightglue(const std::string& path) {
   TensorMap tensors = load_tensor_map(path);
   if (is_onnx_export(tensors)) tensors = from_lightglue_onnx(tensors);
-  return LightGlueWeights::from_tensors(tensors);
+  return LightGlueWeights::from_tensors(rename_legacy_lightglue(std::move(tensors)));
 }
 
 SuperGlueWeights load_superglue(const std::string& path, int heads) {

@@ -74,6 +74,26 @@ TensorMap load_tensor_map(const std::filesystem::path& path) {
   return to_tensor_map(features::SafeTensors::load(path));
 }
 
+TensorMap rename_legacy_lightglue(TensorMap tensors) {
+  TensorMap out;
+  out.source = tensors.source;
+  for (auto& [name, tensor] : tensors.tensors) {
+    std::string renamed = name;
+    for (const std::string block : {"self_attn.", "cross_attn."}) {
+      if (!name.starts_with(block)) continue;
+      const std::size_t dot = name.find('.', block.size());
+      const std::string index = name.substr(block.size(), dot - block.size());
+      if (dot == std::string::npos || index.empty() ||
+          !std::all_of(index.begin(), index.end(), [](char c) { return c >= '0' && c <= '9'; })) {
+        continue;
+      }
+      renamed = "transformers." + index + "." + block + name.substr(dot + 1);
+    }
+    out.tensors.emplace(std::move(renamed), std::move(tensor));
+  }
+  return out;
+}
+
 bool is_onnx_export(const TensorMap& tensors) {
   return std::any_of(tensors.tensors.begin(), tensors.tensors.end(),
                      [](const auto& kv) { return kv.first.starts_with(kMatMul); });

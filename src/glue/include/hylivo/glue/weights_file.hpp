@@ -24,6 +24,11 @@ TensorMap load_tensor_map(const std::filesystem::path& path);
 /// Shapes are checked against the biases; kModelMissing when they disagree.
 TensorMap from_lightglue_onnx(const TensorMap& onnx);
 
+/// Renames the layer keys of early cvg/LightGlue checkpoints (`self_attn.<i>.*`,
+/// `cross_attn.<i>.*`) to `transformers.<i>.self_attn.*` / `.cross_attn.*`, as the
+/// official loader does; other names are kept.
+TensorMap rename_legacy_lightglue(TensorMap tensors);
+
 /// True when the map holds ONNX initializer names (`onnx::MatMul_*`).
 bool is_onnx_export(const TensorMap& tensors);
 
