@@ -23,6 +23,12 @@ int SparseDirectUpdater::add_map_point(const Eigen::Vector3d& p_world, const Eig
                   frame_);
 }
 
+void SparseDirectUpdater::maintain_map(const lio::State& state) {
+  if (frame_ % config_.evict_every_frames == 0) {
+    map_.evict(state.p_world_imu, config_.local_map_radius_m, frame_, config_.max_unseen_frames);
+  }
+}
+
 int SparseDirectUpdater::generate(const lio::LidarFrameContext& lidar, const lio::State& state) {
   if (lidar.points_world == nullptr || lidar.normals_world == nullptr || lidar.on_plane == nullptr) return 0;
   Eigen::Matrix3d R;

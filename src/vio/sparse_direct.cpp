@@ -2,6 +2,7 @@
 // photometric EKF update (computeJacobianAndUpdateEKF).
 #include <hylivo/vio/sparse_direct.hpp>
 
+#include <Eigen/Cholesky>
 #include <opencv2/imgproc.hpp>
 
 #include <hylivo/common/error.hpp>
@@ -138,6 +139,7 @@ struct LevelModel {
   PhotometricOptions options;
   int level = 0;
   int used = 0;
+  lio::StateVector prior_shift = lio::StateVector::Zero();  ///< P⁻¹ (x_level_start ⊟ x_prior)
 };
 
 }  // namespace
@@ -151,17 +153,24 @@ SparseDirectResult SparseDirectUpdater::update_on(std::span<const PatchTarget> t
   const lio::MeasurementModel model = [model_ctx](const lio::State& x, lio::NormalEquations& eq) {
     model_ctx->used = accumulate_level(*model_ctx->camera, *model_ctx->pyramid, *model_ctx->extrinsics,
                                        model_ctx->targets, model_ctx->level, x, model_ctx->options, eq);
+    eq.HtRinvz -= model_ctx->prior_shift;
     return model_ctx->used > 0;
   };
   lio::IteratedUpdateOptions options;
   options.max_iterations = config_.max_iterations;
   options.reject_increasing_cost = true;
-  // Coarse to fine: each level starts from the previous level's estimate with
-  // the prior covariance; the posterior covariance is the last level's.
+  // Coarse to fine, ≤ max_iterations per level, as FAST-LIVO2: every level
+  // keeps the prior of the LiDAR posterior. lio::iterated_update anchors its
+  // prior term at the state it starts from (x_k, the previous level's result),
+  // so the model adds the correction −P⁻¹(x_k ⊟ x_prior) to HᵀR⁻¹z, which
+  // turns P⁻¹(x ⊟ x_k) into P⁻¹(x ⊟ x_prior). The covariance is the finest level's.
+  const lio::State prior = state;
   const lio::StateMatrix P_prior = state.P;
+  const lio::StateMatrix P_prior_inv = P_prior.ldlt().solve(lio::StateMatrix::Identity());
   lio::StateMatrix P_post = P_prior;
   for (int level = pyramid_.levels() - 1; level >= 0; --level) {
     ctx.level = level;
+    ctx.prior_shift = P_prior_inv * lio::boxminus(state, prior);
     state.P = P_prior;
     const lio::IteratedUpdateResult r = lio::iterated_update(state, model, options);
     result.iterations += r.iterations;

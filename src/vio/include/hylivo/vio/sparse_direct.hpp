@@ -58,6 +58,9 @@ class SparseDirectUpdater : public lio::VisualUpdater {
   void update_reference_patches(const lio::LidarFrameContext& lidar);
   /// Adds a map point observed in the current frame at `state`; -1 when not visible.
   int add_map_point(const Eigen::Vector3d& p_world, const Eigen::Vector3d& n_world, const lio::State& state);
+  /// Map upkeep of update() for callers of the stage API: every
+  /// `evict_every_frames` frames, evicts far and long-unseen map points.
+  void maintain_map(const lio::State& state);
   /// Builds the update target of map point `index` for the current frame (no error gate).
   bool make_target(int index, const lio::State& state, PatchTarget& target) const;
 
