@@ -4,6 +4,6 @@ hylivo_library(vio
   PUBLIC_DEPS hylivo::common hylivo::lio hylivo_deps::opencv Eigen3::Eigen)
 
 hylivo_test(vio
-  SOURCES tests/test_camera.cpp tests/test_photometric.cpp tests/test_sparse_direct.cpp
+  SOURCES tests/test_camera.cpp tests/test_photometric.cpp tests/test_sparse_direct.cpp tests/test_allocation.cpp
   DEPS hylivo::vio)
 hylivo_benchmark(vio SOURCES bench/bench_vio.cpp DEPS hylivo::vio)
