@@ -52,6 +52,9 @@ void LightGlue::prepare(const GlueImage& image, int index) {
     fail(ErrorCode::kBadData, "LightGlue: image {} has size {}x{}; set Features::image_size", index, image.width,
          image.height);
   }
+  if (!image.keypoints.allFinite() || !image.descriptors.allFinite()) {
+    fail(ErrorCode::kBadData, "LightGlue: image {} has NaN or infinite keypoints or descriptors", index);
+  }
   Image& img = images_[index];
   img.count = n;
   const int d = weights_.dim;

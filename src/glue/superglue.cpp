@@ -41,6 +41,9 @@ void SuperGlue::prepare(const SuperGlueImage& in, int index) {
     fail(ErrorCode::kBadData, "SuperGlue: image {} has size {}x{}; set Features::image_size", index, image.width,
          image.height);
   }
+  if (!image.keypoints.allFinite() || !image.descriptors.allFinite() || !in.scores.allFinite()) {
+    fail(ErrorCode::kBadData, "SuperGlue: image {} has NaN or infinite keypoints, scores or descriptors", index);
+  }
   Image& img = images_[index];
   img.count = n;
   MapRM input = img.input.view(n, 3);
@@ -101,6 +104,14 @@ void SuperGlue::match(const SuperGlueImage& a, const SuperGlueImage& b, MatchRes
   prepare(a, 0);
   prepare(b, 1);
   const int d = weights_.dim;
+  if (images_[0].count == 0 || images_[1].count == 0) {  // nothing to attend to or match
+    result.matches0.assign(static_cast<std::size_t>(images_[0].count), -1);
+    result.matches1.assign(static_cast<std::size_t>(images_[1].count), -1);
+    result.scores0.assign(static_cast<std::size_t>(images_[0].count), 0.F);
+    result.scores1.assign(static_cast<std::size_t>(images_[1].count), 0.F);
+    images_[0].count = images_[1].count = 0;
+    return;
+  }
   for (const SuperGlueGnnLayer& layer : weights_.layers) {
     // Both deltas use the descriptors from before this layer.
     gnn_layer(layer, 0, layer.cross ? 1 : 0);

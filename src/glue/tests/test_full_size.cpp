@@ -2,6 +2,8 @@
 // width and heads come from the weights; every code path runs at that size.
 #include <gtest/gtest.h>
 
+#include <hylivo/common/error.hpp>
+
 #include <random>
 
 #include <hylivo/glue/lightglue.hpp>
@@ -90,6 +92,30 @@ TEST(FullSize, SuperGlueOutdoorShapesAndRun) {
   const float norm = std::log(110.F);
   for (Eigen::Index i = 0; i < 50; ++i) EXPECT_NEAR((p.row(i).array() - norm).exp().sum(), 1.F / 110.F, 1e-4F);
   EXPECT_EQ(r.matches0.size(), 50U);
+}
+
+TEST(Robustness, EmptyImagesGiveNoMatchesAndNonFiniteInputIsBadData) {
+  LightGlue light(LightGlueWeights::from_tensors(random_lightglue_tensors({64, 64, 1, 2}, 5)), {});
+  SuperGlue super(SuperGlueWeights::from_tensors(random_superglue_tensors({64, 1}, 5), 4), {});
+  MatrixRM k = random_points(10, 1);
+  MatrixRM d = random_unit_rows(10, 64, 2);
+  const Eigen::VectorXf s = Eigen::VectorXf::Constant(10, 0.5F);
+  const GlueImage full{{k.data(), 10, 2}, {d.data(), 10, 64}, 640.F, 480.F};
+  const GlueImage none{{k.data(), 0, 2}, {d.data(), 0, 64}, 640.F, 480.F};
+  MatchResult r;
+  light.match(full, none, r);
+  EXPECT_EQ(r.matches0, std::vector<int>(10, -1));
+  EXPECT_TRUE(r.matches1.empty());
+  super.match({full, {s.data(), 10}}, {none, {s.data(), 0}}, r);
+  EXPECT_EQ(r.matches0, std::vector<int>(10, -1));
+  d(3, 5) = std::numeric_limits<float>::quiet_NaN();
+  try {
+    light.match(full, full, r);
+    ADD_FAILURE() << "NaN descriptors were accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ErrorCode::kBadData);
+  }
+  EXPECT_THROW(super.match({full, {s.data(), 10}}, {full, {s.data(), 10}}, r), Error);
 }
 
 }  // namespace
