@@ -247,6 +247,7 @@ void HybridUpdater::update(const ImageFrame& image, const lio::LidarFrameContext
   local_mapping(lidar, state);
   stats.set(Column::kGenerateMs, lap.lap_ms());
   sd_.update_map_points(targets_, state);
+  sd_.maintain_map(state);
   stats.set(Column::kUpdateMapPointsMs, lap.lap_ms());
   sd_.update_reference_patches(lidar);
   stats.set(Column::kUpdateRefPatchMs, lap.lap_ms());
