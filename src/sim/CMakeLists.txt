@@ -1,0 +1,23 @@
+# The simulator links only the modules below it (common, config, io). The
+# `hylivo run` config it writes is pipeline::Config, whose section structs are
+# header-only: their include folders are used directly so that tests of the
+# lower modules can generate sequences without building the whole estimator.
+hylivo_library(sim
+  SOURCES trajectory.cpp mesh.cpp texture.cpp raycaster.cpp camera_model.cpp illumination.cpp
+          camera_sim.cpp lidar_sim.cpp degeneracy.cpp scenario.cpp scenarios_indoor.cpp
+          scenarios_outdoor.cpp world.cpp simulator.cpp
+  PUBLIC_DEPS hylivo::common hylivo::config hylivo::io Eigen3::Eigen hylivo_deps::opencv
+  PRIVATE_DEPS embree TBB::tbb fmt::fmt yaml-cpp)
+foreach(module pipeline lio vio features hybrid)
+  target_include_directories(hylivo_sim PUBLIC ${PROJECT_SOURCE_DIR}/src/${module}/include)
+endforeach()
+
+hylivo_test(sim_models
+  SOURCES tests/test_sim_models.cpp
+  DEPS hylivo::sim
+  TIMEOUT 120)
+
+hylivo_test(sim_sequence
+  SOURCES tests/test_sim_sequence.cpp
+  DEPS hylivo::sim nlohmann_json::nlohmann_json yaml-cpp
+  TIMEOUT 240)

@@ -1,0 +1,61 @@
+#pragma once
+// The four built-in scenarios (geometry, trajectory, sensor set-up and light):
+//   steady  indoor hall, walking, constant good light (the control)
+//   quad    courtyard between facades, fast handheld motion, sun/shade HDR, over-bright bursts
+//   cave    irregular tunnel with long smooth stretches (translation along the axis
+//           unobservable by point-to-plane), headlamp, switching lights, low light
+//   valley  aerial, 20-40 m over hilly and nearly flat terrain, down-looking camera,
+//           Livox-like LiDAR, cloud shadows, brightness ramp
+// Coordinates of a scenario ("scene frame") are arbitrary; the simulator writes
+// the ground truth in the world frame of docs/conventions.md (origin at the
+// start position, yaw of the start pose, z up).
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include <hylivo/sim/mesh.hpp>
+#include <hylivo/sim/sim_config.hpp>
+#include <hylivo/sim/trajectory.hpp>
+
+namespace hylivo::sim {
+
+/// Hints for the `hylivo run` config written next to the sequence.
+struct RunHints {
+  double voxel_size_m = 0.5;
+  bool local_map = false;
+  double blind_m = 0.5;
+  double max_range_m = 100.0;
+};
+
+struct Scenario {
+  SimConfig config;
+  Mesh mesh;
+  TrajectorySpec trajectory;
+  RunHints hints;
+  std::string description;
+};
+
+std::vector<std::string> scenario_names();
+/// The defaults of a scenario (throws kUsage naming the valid scenarios).
+SimConfig scenario_defaults(const std::string& name);
+/// Geometry, trajectory and hints for a (possibly overridden) config; seeded by config.seed.
+Scenario build_scenario(const SimConfig& config);
+
+/// Default extrinsics: LiDAR on top of the IMU, camera below/in front of the
+/// LiDAR looking along its x axis; small realistic rotations.
+Eigen::Matrix4d default_T_imu_lidar(bool looking_down);
+Eigen::Matrix4d default_T_cam_lidar();
+
+namespace detail {
+SimConfig steady_defaults();
+SimConfig quad_defaults();
+SimConfig cave_defaults();
+SimConfig valley_defaults();
+void build_steady(Scenario& s);
+void build_quad(Scenario& s);
+void build_cave(Scenario& s);
+void build_valley(Scenario& s);
+}  // namespace detail
+
+}  // namespace hylivo::sim

@@ -1,0 +1,127 @@
+// Unit tests of the simulator's models: trajectory derivatives, IMU, camera
+// projection, LiDAR geometry and the degeneracy of the cave's smooth stretches.
+#include <algorithm>
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include <hylivo/common/error.hpp>
+#include <hylivo/common/so3.hpp>
+#include <hylivo/sim/camera_model.hpp>
+#include <hylivo/sim/degeneracy.hpp>
+#include <hylivo/sim/imu_sim.hpp>
+#include <hylivo/sim/simulator.hpp>
+#include <hylivo/sim/world.hpp>
+
+namespace hylivo::sim {
+namespace {
+
+SimConfig lidar_only(const std::string& scenario, double duration) {
+  ScenarioOptions o;
+  o.scenario = scenario;
+  o.duration_s = duration;
+  o.overrides = {"camera.enabled=false"};
+  return resolve_config(o);
+}
+
+TEST(Trajectory, DerivativesMatchNumericalDifferentiation) {
+  for (const std::string name : {"steady", "quad", "cave", "valley"}) {
+    const World world(lidar_only(name, 60.0));
+    const Trajectory& tr = world.trajectory();
+    for (double t : {0.5, 2.7, 3.9, 9.4, 13.9, 31.2}) {
+      const double h = 1e-4;
+      const BodyState s = tr.state(t), sp = tr.state(t + h), sm = tr.state(t - h);
+      EXPECT_LT(((sp.p_world - sm.p_world) / (2 * h) - s.v_world).norm(), 1e-5) << name << " t=" << t;
+      EXPECT_LT(((sp.v_world - sm.v_world) / (2 * h) - s.a_world).norm(), 1e-4) << name << " t=" << t;
+      const Eigen::Vector3d w = so3::log(sm.R_world_body.transpose() * sp.R_world_body) / (2 * h);
+      EXPECT_LT((w - s.omega_body).norm(), 1e-5) << name << " t=" << t;
+    }
+    // At rest for the first 2 s: no motion at all.
+    const BodyState r = tr.state(1.0);
+    EXPECT_LT(r.v_world.norm() + r.a_world.norm() + r.omega_body.norm(), 1e-9) << name;
+    EXPECT_LT((world.T_world_imu(0.0).matrix() - Eigen::Matrix4d::Identity()).norm(), 1e-9) << name;
+  }
+}
+
+TEST(Imu, IntegratingOneSecondFromTruthMatchesTruth) {
+  const World world(lidar_only("quad", 20.0));
+  const Trajectory& tr = world.trajectory();
+  ImuSimulator imu(world.config().imu, 7);
+  const double rate = world.config().imu.rate_hz, dt = 1.0 / rate;
+  const double t0 = 8.0;
+  std::vector<ImuSample> samples;
+  for (int k = 0; k <= static_cast<int>(rate); ++k) samples.push_back(imu.sample(tr.state(t0 + k * dt), 0));
+  BodyState s = tr.state(t0);
+  Eigen::Matrix3d R = s.R_world_body;
+  Eigen::Vector3d p = s.p_world, v = s.v_world;
+  const Eigen::Vector3d g(0, 0, -kGravity);
+  for (std::size_t k = 0; k + 1 < samples.size(); ++k) {  // midpoint integration
+    const Eigen::Vector3d w = 0.5 * (samples[k].gyro + samples[k + 1].gyro);
+    const Eigen::Matrix3d R1 = R * so3::exp(w * dt);
+    const Eigen::Vector3d a = 0.5 * (R * samples[k].accel + R1 * samples[k + 1].accel) + g;
+    p += v * dt + 0.5 * a * dt * dt;
+    v += a * dt;
+    R = R1;
+  }
+  const BodyState e = tr.state(t0 + 1.0);
+  EXPECT_LT((p - e.p_world).norm(), 0.05);
+  EXPECT_LT(so3::log(R.transpose() * e.R_world_body).norm(), 0.01);
+}
+
+TEST(CameraProjection, UnprojectInvertsProject) {
+  for (const auto model : {hylivo::CameraModel::kPinholeRadtan, hylivo::CameraModel::kEquidistant}) {
+    CameraSimConfig c;
+    c.model = model;
+    if (model == hylivo::CameraModel::kEquidistant) c.distortion = {0.02, -0.01, 0.003, -0.001};
+    c.width = 64, c.height = 48, c.cx = 31.5, c.cy = 23.5, c.fx = c.fy = 40;
+    const CameraProjection cam(c);
+    for (const Eigen::Vector2d& px : {Eigen::Vector2d(3.2, 5.1), Eigen::Vector2d(31.5, 23.5), Eigen::Vector2d(60.7, 44.9)}) {
+      const auto back = cam.project(cam.unproject(px) * 3.0);
+      ASSERT_TRUE(back.has_value());
+      EXPECT_LT((*back - px).norm(), 1e-6);
+    }
+  }
+  CameraSimConfig bad;
+  bad.distortion = {0.1};
+  EXPECT_THROW(CameraProjection{bad}, Error);
+}
+
+/// One spinning scan from a fixed pose at scene position (x, 0, 0.1).
+LidarInformation info_at(const World& world, double x) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translation() = Eigen::Vector3d(x, 0.0, 0.1);
+  const SimulatedScan s = world.lidar().scan(0, 0.0, to_stamp(0.0), [&](double) { return T; });
+  return lidar_information(s.truth, T.linear(), world.config().lidar.range_noise_m);
+}
+
+TEST(Degeneracy, CaveSmoothStretchIsDegenerateAlongTheAxis) {
+  const World world(lidar_only("cave", 60.0));
+  const LidarInformation mid = info_at(world, 43.0);  // middle of the first 70 m smooth stretch
+  EXPECT_GT(mid.points, 10000);
+  EXPECT_LT(mid.position_ratio(), 1e-3);
+  EXPECT_GT(std::abs(mid.weakest_direction.x()), 0.99);  // the tunnel axis
+  const LidarInformation chamber = info_at(world, 0.0);   // the irregular start chamber
+  EXPECT_GT(chamber.position_ratio(), 1e-2);
+}
+
+TEST(Degeneracy, SteadyHallIsWellConstrained) {
+  const World world(lidar_only("steady", 10.0));
+  EXPECT_GT(info_at(world, 0.0).position_ratio(), 0.05);
+}
+
+TEST(Config, UnknownOverrideKeyIsAConfigError) {
+  ScenarioOptions o;
+  o.overrides = {"camera.exposure=0.01"};
+  try {
+    (void)resolve_config(o);
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ErrorCode::kConfig);
+  }
+  o.overrides.clear();
+  o.scenario = "forest";
+  EXPECT_THROW((void)resolve_config(o), Error);
+}
+
+}  // namespace
+}  // namespace hylivo::sim
