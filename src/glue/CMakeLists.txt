@@ -17,13 +17,14 @@ hylivo_library(glue
 
 hylivo_test(glue
   SOURCES
+    tests/test_config.cpp
     tests/test_converter.cpp
     tests/test_full_size.cpp
     tests/test_lighterglue.cpp
     tests/test_lightglue_random.cpp
     tests/test_matchers.cpp
     tests/test_superglue_random.cpp
-  DEPS hylivo::glue)
+  DEPS hylivo::glue hylivo::config)
 
 hylivo_benchmark(glue
   SOURCES bench/bench_glue.cpp

@@ -1,29 +1,37 @@
 #include <hylivo/glue/register.hpp>
 
-#include <mutex>
-
+#include <hylivo/common/error.hpp>
 #include <hylivo/features/models.hpp>
 #include <hylivo/features/registry.hpp>
 #include <hylivo/glue/matchers.hpp>
 
 namespace hylivo::glue {
 
-void register_glue() {
-  static std::once_flag once;
-  std::call_once(once, [] {
-    features::register_matcher("lightglue", [](const features::FeaturesConfig& config) {
-      return std::make_unique<LightGlueMatcher>(
-          "lightglue", load_lightglue(features::require_model("superpoint_lightglue", config).string()),
-          LightGlueOptions{});
-    });
-    features::register_matcher("lighterglue", [](const features::FeaturesConfig& config) {
-      return std::make_unique<LightGlueMatcher>(
-          "lighterglue", load_lightglue(features::require_model("lighterglue", config).string()), LightGlueOptions{});
-    });
-    features::register_matcher("superglue", [](const features::FeaturesConfig& config) {
-      return std::make_unique<SuperGlueMatcher>(
-          load_superglue(features::require_model("superglue_outdoor", config).string()), SuperGlueOptions{});
-    });
+namespace {
+
+LightGlueOptions options_of(const LightGlueConfig& c) {
+  return {static_cast<float>(c.depth_confidence), static_cast<float>(c.width_confidence),
+          static_cast<float>(c.filter_threshold), -1};
+}
+
+}  // namespace
+
+void register_glue(const GlueConfig& glue) {
+  const SuperGlueOptions sg{glue.superglue.sinkhorn_iterations, static_cast<float>(glue.superglue.match_threshold), 4};
+  if (sg.sinkhorn_iterations < 1) {
+    fail(ErrorCode::kConfig, "glue.superglue.sinkhorn_iterations is {}; it must be at least 1", sg.sinkhorn_iterations);
+  }
+  features::register_matcher("lightglue", [options = options_of(glue.lightglue)](const features::FeaturesConfig& c) {
+    return std::make_unique<LightGlueMatcher>(
+        "lightglue", load_lightglue(features::require_model("superpoint_lightglue", c).string()), options);
+  });
+  features::register_matcher("lighterglue", [options = options_of(glue.lighterglue)](const features::FeaturesConfig& c) {
+    return std::make_unique<LightGlueMatcher>(
+        "lighterglue", load_lightglue(features::require_model("lighterglue", c).string()), options);
+  });
+  features::register_matcher("superglue", [sg](const features::FeaturesConfig& c) {
+    return std::make_unique<SuperGlueMatcher>(load_superglue(features::require_model("superglue_outdoor", c).string()),
+                                              sg);
   });
 }
 

@@ -75,6 +75,23 @@ TEST(GlueMatchers, LighterGlueFromTheRegistryKeepsScoresAboveThreshold) {
   }
 }
 
+TEST(GlueMatchers, ConfigReachesTheMatchers) {
+  GlueConfig config;
+  config.lighterglue.filter_threshold = 0.5;  // stricter than the default 0.1
+  register_glue(config);
+  const auto strict = features::make_matcher("lighterglue", {});
+  register_glue();
+  const LighterGlueInputs in;
+  std::vector<features::Match> out;
+  strict->match(in.a, in.b, out);
+  ASSERT_FALSE(out.empty());
+  EXPECT_LT(out.size(), 221U);
+  for (const auto& m : out) EXPECT_GT(m.confidence, 0.5F);
+  config.superglue.sinkhorn_iterations = 0;
+  EXPECT_THROW(register_glue(config), Error);
+  register_glue();
+}
+
 TEST(GlueMatchers, MissingWeightsFailWithTheModelName) {
   register_glue();
   features::FeaturesConfig config;
