@@ -36,6 +36,32 @@ inline SensorConfig scene_sensors(int width = 640, int height = 480) {
   return s;
 }
 
+inline double lattice(std::int64_t i, std::int64_t j) {
+  std::uint64_t h = static_cast<std::uint64_t>(i) * 0x9E3779B97F4A7C15ULL ^
+                    (static_cast<std::uint64_t>(j) + 0x632BE59BD9B4E019ULL) * 0xC2B2AE3D27D4EB4FULL;
+  h ^= h >> 29U;
+  h *= 0xBF58476D1CE4E5B9ULL;
+  h ^= h >> 32U;
+  return static_cast<double>(h & 0xFFFFU) / 32767.5 - 1.0;
+}
+
+/// Smooth value noise in [-1, 1].
+inline double value_noise(double x, double y) {
+  const double fx = std::floor(x), fy = std::floor(y);
+  const auto i = static_cast<std::int64_t>(fx), j = static_cast<std::int64_t>(fy);
+  auto smooth = [](double t) { return t * t * (3.0 - 2.0 * t); };
+  const double sx = smooth(x - fx), sy = smooth(y - fy);
+  const double a = lattice(i, j) + sx * (lattice(i + 1, j) - lattice(i, j));
+  const double b = lattice(i, j + 1) + sx * (lattice(i + 1, j + 1) - lattice(i, j + 1));
+  return a + sy * (b - a);
+}
+
+/// Multi-octave wall texture (≈ 18..238) at surface coordinates (a, b) in metres.
+inline double wall_texture(double a, double b) {
+  return 128.0 + 55.0 * value_noise(a / 0.6, b / 0.6) + 35.0 * value_noise(a / 0.2, b / 0.2) +
+         20.0 * value_noise(a / 0.08, b / 0.08);
+}
+
 struct Plane {
   Eigen::Vector3d n;  ///< unit normal (pointing into the room)
   double d;           ///< n·x + d = 0
@@ -78,9 +104,7 @@ class Room {
   /// Texture intensity (≈ 30..225) at a point of wall `i`.
   [[nodiscard]] double texture(int i, const Eigen::Vector3d& x) const {
     const Plane& p = plane(i);
-    const double a = p.u.dot(x) + 17.0 * i, b = p.v.dot(x) + 5.0 * i;
-    return 128.0 + 55.0 * noise(a / 0.6, b / 0.6) + 35.0 * noise(a / 0.2, b / 0.2) +
-           20.0 * noise(a / 0.08, b / 0.08);
+    return wall_texture(p.u.dot(x) + 17.0 * i, p.v.dot(x) + 5.0 * i);
   }
 
   /// Renders the mono image seen from T_world_cam with a photometric gain.
@@ -124,25 +148,6 @@ class Room {
   void add(const Eigen::Vector3d& n, double d, const Eigen::Vector3d& u, const Eigen::Vector3d& v) {
     planes_.push_back({n, d, u, v});
   }
-  static double lattice(std::int64_t i, std::int64_t j) {
-    std::uint64_t h = static_cast<std::uint64_t>(i) * 0x9E3779B97F4A7C15ULL ^
-                      (static_cast<std::uint64_t>(j) + 0x632BE59BD9B4E019ULL) * 0xC2B2AE3D27D4EB4FULL;
-    h ^= h >> 29U;
-    h *= 0xBF58476D1CE4E5B9ULL;
-    h ^= h >> 32U;
-    return static_cast<double>(h & 0xFFFFU) / 32767.5 - 1.0;
-  }
-  /// Smooth value noise in [-1, 1].
-  static double noise(double x, double y) {
-    const double fx = std::floor(x), fy = std::floor(y);
-    const auto i = static_cast<std::int64_t>(fx), j = static_cast<std::int64_t>(fy);
-    auto smooth = [](double t) { return t * t * (3.0 - 2.0 * t); };
-    const double sx = smooth(x - fx), sy = smooth(y - fy);
-    const double a = lattice(i, j) + sx * (lattice(i + 1, j) - lattice(i, j));
-    const double b = lattice(i, j + 1) + sx * (lattice(i + 1, j + 1) - lattice(i, j + 1));
-    return a + sy * (b - a);
-  }
-
   std::vector<Plane> planes_;
 };
 
