@@ -159,8 +159,8 @@ void LightGlue::prune(int layer, int index) {
   const Linear& matchability = weights_.assignment[layer]->matchability;
   const float threshold = weights_.confidence_thresholds[layer];
   const MapRM x = img.x.view(img.count, weights_.dim);
-  std::vector<int>& keep = img.index;
-  auto token = img.token.vec(img.count);  // rewritten in place: kept original indices
+  std::vector<int>& keep = img.index;  // rewritten in place: original indices of the kept points
+  auto token = img.token.vec(img.count);
   int kept = 0;
   const int pairs = weights_.head_dim / 2;
   MapRM cos = img.cos.view(img.count, pairs);
