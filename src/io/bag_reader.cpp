@@ -163,6 +163,23 @@ bool BagReader::next(BagMessage& out) {
 const std::vector<BagConnection>& BagReader::connections() const { return impl_->connections; }
 TimeNs BagReader::begin_time() const { return impl_->begin; }
 TimeNs BagReader::end_time() const { return impl_->end; }
+std::vector<BagReader::TopicStats> BagReader::index_stats() const {
+  std::vector<TopicStats> out;
+  if (impl_->scanner) return out;
+  std::set<std::string> seen;
+  for (const auto& c : impl_->connections) {
+    if (!seen.insert(c.topic).second) continue;
+    rosbag::View v(impl_->bag, rosbag::TopicQuery(c.topic));
+    TopicStats t{c.topic, v.size(), 0, 0};
+    if (t.count > 0) {
+      t.first = to_ns(v.getBeginTime());
+      t.last = to_ns(v.getEndTime());
+    }
+    out.push_back(t);
+  }
+  return out;
+}
+
 bool BagReader::recovered() const { return impl_->scanner.has_value(); }
 const std::vector<std::string>& BagReader::warnings() const { return impl_->warnings; }
 

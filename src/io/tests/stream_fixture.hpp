@@ -7,6 +7,7 @@
 
 #include <opencv2/core.hpp>
 
+#include <hylivo/common/calibration.hpp>
 #include <hylivo/io/bag_writer.hpp>
 
 namespace hylivo::io::test {

@@ -45,6 +45,14 @@ class BagReader {
   /// Time span of the selected messages (from the index; 0 when recovered).
   [[nodiscard]] TimeNs begin_time() const;
   [[nodiscard]] TimeNs end_time() const;
+  /// Per-topic message count and time span from the index (no message is
+  /// read); empty when the bag is recovered (iterate with next() instead).
+  struct TopicStats {
+    std::string topic;
+    std::size_t count = 0;
+    TimeNs first = 0, last = 0;
+  };
+  [[nodiscard]] std::vector<TopicStats> index_stats() const;
   /// True when the index was unusable and the bag is read chunk by chunk.
   [[nodiscard]] bool recovered() const;
   [[nodiscard]] const std::vector<std::string>& warnings() const;
