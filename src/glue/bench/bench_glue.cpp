@@ -44,8 +44,9 @@ double peak_rss_mib() {
   return static_cast<double>(usage.ru_maxrss) / 1024.0;
 }
 
+template <class Network>
 void run(benchmark::State& state, int threads, features::Matcher& matcher, const features::Features& a,
-         const features::Features& b, std::size_t workspace) {
+         const features::Features& b, const Network& network) {
   const tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
   std::vector<features::Match> out;
   matcher.match(a, b, out);
@@ -54,7 +55,7 @@ void run(benchmark::State& state, int threads, features::Matcher& matcher, const
     benchmark::DoNotOptimize(out.data());
   }
   state.counters["matches"] = static_cast<double>(out.size());
-  state.counters["workspace_MiB"] = static_cast<double>(workspace) / (1024.0 * 1024.0);
+  state.counters["workspace_MiB"] = static_cast<double>(network.workspace_bytes()) / (1024.0 * 1024.0);
   state.counters["peak_rss_MiB"] = peak_rss_mib();
 }
 
@@ -65,9 +66,9 @@ void BM_LightGlueSuperPoint(benchmark::State& state) {
   LightGlueMatcher matcher("lightglue", LightGlueWeights::from_tensors(random_lightglue_tensors({}, 7)), options);
   const auto a = random_features(kPoints, 256, 1);
   const auto b = random_features(kPoints, 256, 2);
-  std::vector<features::Match> out;
-  matcher.match(a, b, out);
-  run(state, static_cast<int>(state.range(1)), matcher, a, b, matcher.network().workspace_bytes());
+  run(state, static_cast<int>(state.range(1)), matcher, a, b, matcher.network());
+  state.counters["layers_run"] = matcher.result().layers_run;
+  state.counters["kept_points"] = static_cast<double>(matcher.result().kept0.size() + matcher.result().kept1.size());
 }
 BENCHMARK(BM_LightGlueSuperPoint)
     ->ArgNames({"adaptive", "threads"})
@@ -75,13 +76,27 @@ BENCHMARK(BM_LightGlueSuperPoint)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
+// Adaptive depth with an exit forced after layer 4 of 9 (token-confidence biases
+// -20 before layer 3, +20 at layer 3: nobody is confident, then everybody):
+// the cost of a pass that stops early, which random weights never trigger.
+void BM_LightGlueSuperPointStopAfter4(benchmark::State& state) {
+  TensorMap tensors = random_lightglue_tensors({}, 7);
+  for (int l = 0; l < 8; ++l) {
+    tensors.tensors["token_confidence." + std::to_string(l) + ".token.0.bias"].values[0] = l < 3 ? -20.F : 20.F;
+  }
+  LightGlueMatcher matcher("lightglue", LightGlueWeights::from_tensors(tensors), {});
+  const auto a = random_features(kPoints, 256, 1);
+  const auto b = random_features(kPoints, 256, 2);
+  run(state, static_cast<int>(state.range(0)), matcher, a, b, matcher.network());
+  state.counters["layers_run"] = matcher.result().layers_run;
+}
+BENCHMARK(BM_LightGlueSuperPointStopAfter4)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 void BM_SuperGlueOutdoor(benchmark::State& state) {
   SuperGlueMatcher matcher(SuperGlueWeights::from_tensors(random_superglue_tensors({}, 7), 4), {});
   const auto a = random_features(kPoints, 256, 1);
   const auto b = random_features(kPoints, 256, 2);
-  std::vector<features::Match> out;
-  matcher.match(a, b, out);
-  run(state, static_cast<int>(state.range(0)), matcher, a, b, matcher.network().workspace_bytes());
+  run(state, static_cast<int>(state.range(0)), matcher, a, b, matcher.network());
 }
 BENCHMARK(BM_SuperGlueOutdoor)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
@@ -97,9 +112,7 @@ void BM_LighterGlue(benchmark::State& state) {
     for (int p = 0; p < kPoints; ++p) f[i].keypoints.push_back({k[2 * p], k[2 * p + 1], 1.F});
     f[i].descriptors = cv::Mat(kPoints, 64, CV_32F, const_cast<float*>(d.data())).clone();
   }
-  std::vector<features::Match> out;
-  matcher.match(f[0], f[1], out);
-  run(state, static_cast<int>(state.range(0)), matcher, f[0], f[1], matcher.network().workspace_bytes());
+  run(state, static_cast<int>(state.range(0)), matcher, f[0], f[1], matcher.network());
 }
 BENCHMARK(BM_LighterGlue)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 

@@ -12,6 +12,8 @@
 
 namespace hylivo::glue {
 
+// A matcher keeps its workspaces between calls: use one instance per thread.
+
 /// Keypoints [N, 2] and descriptors [N, D] of one Features as Eigen views
 /// (copies only what is not already a contiguous float matrix).
 class FeatureView {
@@ -29,6 +31,8 @@ class LightGlueMatcher final : public features::Matcher {
   void match(const features::Features& a, const features::Features& b, std::vector<features::Match>& out) override;
   [[nodiscard]] std::string name() const override { return name_; }
   [[nodiscard]] LightGlue& network() { return glue_; }
+  /// Full result of the last match() (per-point matches, layers run, pruning).
+  [[nodiscard]] const MatchResult& result() const { return result_; }
 
  private:
   std::string name_;
@@ -43,6 +47,7 @@ class SuperGlueMatcher final : public features::Matcher {
   void match(const features::Features& a, const features::Features& b, std::vector<features::Match>& out) override;
   [[nodiscard]] std::string name() const override { return "superglue"; }
   [[nodiscard]] SuperGlue& network() { return glue_; }
+  [[nodiscard]] const MatchResult& result() const { return result_; }
 
  private:
   SuperGlue glue_;
