@@ -71,23 +71,22 @@ void candidates_and_scores(const XFeatDense& d, const XFeatConfig& cfg, XFeatScr
   const int w = s.heat.cols;
   const int h = s.heat.rows;
   cv::dilate(s.heat, s.local_max, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(5, 5)));
-  const auto threshold = static_cast<float>(cfg.threshold);
+  cv::compare(s.heat, cfg.threshold, s.above, cv::CMP_GT);
+  cv::compare(s.heat, s.local_max, s.is_max, cv::CMP_EQ);
+  cv::bitwise_and(s.above, s.is_max, s.is_max);
+  s.points.clear();
+  if (cv::countNonZero(s.is_max) > 0) cv::findNonZero(s.is_max, s.points);  // row-major order
   s.candidates.clear();
   s.scores.clear();
-  for (int y = 0; y < h; ++y) {
-    const float* row = s.heat.ptr<float>(y);
-    const float* row_max = s.local_max.ptr<float>(y);
-    for (int x = 0; x < w; ++x) {
-      if (!(row[x] > threshold) || row[x] != row_max[x]) continue;
-      const auto fx = static_cast<float>(x);
-      const auto fy = static_cast<float>(y);
-      const auto nx = static_cast<int>(std::nearbyint(source_coordinate(fx, w, w)));
-      const auto ny = static_cast<int>(std::nearbyint(source_coordinate(fy, h, h)));
-      const float k = (nx >= 0 && nx < w && ny >= 0 && ny < h) ? s.heat.at<float>(ny, nx) : 0.F;
-      const float r = bilinear_plane(d.heatmap, d.hc, d.wc, source_coordinate(fx, w, d.wc), source_coordinate(fy, h, d.hc));
-      s.candidates.push_back(y * w + x);
-      s.scores.push_back((x == 0 && y == 0) ? -1.F : k * r);
-    }
+  for (const cv::Point& pt : s.points) {
+    const auto fx = static_cast<float>(pt.x);
+    const auto fy = static_cast<float>(pt.y);
+    const auto nx = static_cast<int>(std::nearbyint(source_coordinate(fx, w, w)));
+    const auto ny = static_cast<int>(std::nearbyint(source_coordinate(fy, h, h)));
+    const float k = (nx >= 0 && nx < w && ny >= 0 && ny < h) ? s.heat.at<float>(ny, nx) : 0.F;
+    const float r = bilinear_plane(d.heatmap, d.hc, d.wc, source_coordinate(fx, w, d.wc), source_coordinate(fy, h, d.hc));
+    s.candidates.push_back(pt.y * w + pt.x);
+    s.scores.push_back((pt.x == 0 && pt.y == 0) ? -1.F : k * r);
   }
 }
 

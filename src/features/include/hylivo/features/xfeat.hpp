@@ -32,6 +32,8 @@ struct XFeatScratch {
   cv::Mat softmax, repeated, cell_max, cell_sum;  ///< 65 x cells (2), 1 x cells (2)
   cv::Mat heat;                         ///< H x W keypoint heatmap (CV_32F)
   cv::Mat local_max;  ///< 5 x 5 max filter of heat
+  cv::Mat above, is_max;                ///< CV_8U masks
+  std::vector<cv::Point> points;        ///< NMS survivors, row-major
   std::vector<std::int32_t> candidates;
   std::vector<float> scores;  ///< per candidate
   std::vector<std::int32_t> order;
