@@ -73,9 +73,7 @@ void SparseDirectUpdater::update(const ImageFrame& image, const lio::LidarFrameC
   generate(lidar, state);
   stats.set(Column::kGenerateMs, lap.lap_ms());
   update_map_points(targets, state);
-  if (frame_ % config_.evict_every_frames == 0) {
-    map_.evict(state.p_world_imu, config_.local_map_radius_m, frame_, config_.max_unseen_frames);
-  }
+  maintain_map(state);
   stats.set(Column::kUpdateMapPointsMs, lap.lap_ms());
   update_reference_patches(lidar);
   stats.set(Column::kUpdateRefPatchMs, lap.lap_ms());
