@@ -1,0 +1,50 @@
+#pragma once
+// The benchmark report, made from run folders only:
+//   accuracy.{md,csv}   APE translation RMSE and max per sequence × configuration (best in bold)
+//   stages.{md,csv}     mean time per stage (the paper's stage names) per configuration
+//   resources.{md,csv}  CPU / memory / GPU means and peaks, real-time factor, per configuration
+//   report.md           all tables;  report.json  everything, machine-readable
+//   index.html          interactive plots (Plotly, copied next to it: works offline)
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include <hylivo/bench/run_record.hpp>
+
+namespace hylivo::bench {
+
+/// frames.csv columns timed per configuration, in report order.
+const std::vector<std::string>& stage_columns();
+
+struct ReportTables {
+  std::vector<std::string> sequences;       ///< accuracy rows (sweep sequences included)
+  std::vector<std::string> configurations;  ///< accuracy columns
+  std::string accuracy_markdown, accuracy_csv;
+  std::string stages_markdown, stages_csv;
+  std::string resources_markdown, resources_csv;
+  nlohmann::json json;
+};
+
+ReportTables make_tables(const std::vector<RunRecord>& runs);
+
+/// The data the HTML page plots (downsampled series per run, sweeps, tables).
+nlohmann::json plot_data(const std::vector<RunRecord>& runs, const ReportTables& tables);
+
+/// The Plotly bundle to copy into a report: $HYLIVO_PLOTLY_JS, else Debian's
+/// python3-plotly (/usr/share/python3-plotly/plotly.js), else
+/// node_modules/plotly.js-dist-min. Throws hylivo::Error(kFileNotFound) saying how to install it.
+std::filesystem::path find_plotly_js();
+
+struct ReportOptions {
+  std::string title = "hylivo benchmark report";
+  bool html = true;
+};
+
+/// Writes every file above into out_dir (created); returns the tables.
+/// Throws hylivo::Error(kIo) when out_dir cannot be written.
+ReportTables write_report(const std::vector<RunRecord>& runs, const std::filesystem::path& out_dir,
+                          const ReportOptions& options = {});
+
+}  // namespace hylivo::bench

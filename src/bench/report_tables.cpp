@@ -1,0 +1,225 @@
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+
+#include <fmt/format.h>
+
+#include <hylivo/bench/plan.hpp>
+#include <hylivo/bench/report.hpp>
+#include <hylivo/eval/json.hpp>
+#include <hylivo/common/frame_stats.hpp>
+
+namespace hylivo::bench {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+template <class T>
+void add_unique(std::vector<T>& v, const T& x) {
+  if (std::find(v.begin(), v.end(), x) == v.end()) v.push_back(x);
+}
+
+const RunRecord* find_run(const std::vector<RunRecord>& runs, const std::string& seq, const std::string& cfg) {
+  for (const auto& r : runs) {
+    if (r.sequence == seq && r.configuration == cfg) return &r;
+  }
+  return nullptr;
+}
+
+std::vector<double> present(const std::vector<double>& v) {
+  std::vector<double> out;
+  for (const double x : v) {
+    if (!std::isnan(x)) out.push_back(x);
+  }
+  return out;
+}
+
+double mean_of(const std::vector<double>& v) {
+  if (v.empty()) return kNaN;
+  double s = 0.0;
+  for (const double x : v) s += x;
+  return s / static_cast<double>(v.size());
+}
+
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return kNaN;
+  std::sort(v.begin(), v.end());
+  const double pos = q * static_cast<double>(v.size() - 1);
+  const auto lo = static_cast<std::size_t>(std::floor(pos));
+  const std::size_t hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
+}
+
+std::string num(double v, int digits) { return std::isnan(v) ? "" : fmt::format("{:.{}f}", v, digits); }
+nlohmann::json jnum(double v) { return std::isnan(v) ? nlohmann::json(nullptr) : nlohmann::json(v); }
+
+std::string cell_text(const RunRecord* r, double best_rmse, double best_max) {
+  if (r == nullptr) return "–";
+  if (r->status != "ok") return r->status;
+  if (!r->ape) return "n/a";
+  const auto& s = r->ape->stats;
+  const auto mark = [](double v, double best) {
+    const std::string t = fmt::format("{:.3f}", v);
+    return v == best ? fmt::format("**{}**", t) : t;
+  };
+  return fmt::format("{} / {}", mark(s.rmse, best_rmse), mark(s.max, best_max));
+}
+
+void accuracy(const std::vector<RunRecord>& runs, ReportTables& t) {
+  t.accuracy_markdown = "| Sequence |";
+  std::string rule = "|---|";
+  for (const auto& c : t.configurations) {
+    t.accuracy_markdown += fmt::format(" {} |", c);
+    rule += "---|";
+  }
+  t.accuracy_markdown += fmt::format("\n{}\n", rule);
+  t.accuracy_csv = "sequence,configuration,status,ape_rmse_m,ape_max_m,ape_mean_m,ape_median_m,ape_std_m,ape_n,"
+                   "realtime_factor,reason\n";
+  nlohmann::json rows = nlohmann::json::array();
+  for (const auto& seq : t.sequences) {
+    double best_rmse = std::numeric_limits<double>::infinity();
+    double best_max = best_rmse;
+    for (const auto& c : t.configurations) {
+      const RunRecord* r = find_run(runs, seq, c);
+      if (r != nullptr && r->ape) {
+        best_rmse = std::min(best_rmse, r->ape->stats.rmse);
+        best_max = std::min(best_max, r->ape->stats.max);
+      }
+    }
+    t.accuracy_markdown += fmt::format("| {} |", seq);
+    for (const auto& c : t.configurations) {
+      const RunRecord* r = find_run(runs, seq, c);
+      t.accuracy_markdown += fmt::format(" {} |", cell_text(r, best_rmse, best_max));
+      if (r == nullptr) continue;
+      const bool has = r->ape.has_value();
+      const auto s = has ? r->ape->stats : eval::ErrorStats{};
+      std::string reason = r->status == "ok" ? r->ape_error : r->reason;
+      std::replace(reason.begin(), reason.end(), ',', ';');
+      t.accuracy_csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{}\n", seq, c, r->status, has ? num(s.rmse, 6) : "",
+                                    has ? num(s.max, 6) : "", has ? num(s.mean, 6) : "", has ? num(s.median, 6) : "",
+                                    has ? num(s.std, 6) : "", has ? std::to_string(s.n) : "",
+                                    num(r->realtime_factor, 3), reason);
+      rows.push_back({{"sequence", seq}, {"configuration", c}, {"status", r->status},
+                      {"reason", r->status == "ok" ? r->ape_error : r->reason},
+                      {"ape_translation_m", has ? eval::to_json(s) : nlohmann::json(nullptr)},
+                      {"realtime_factor", jnum(r->realtime_factor)}, {"wall_time_s", jnum(r->wall_time_s)},
+                      {"sweep", r->sweep}, {"severity_key", r->severity_key},
+                      {"severity", r->severity ? nlohmann::json(*r->severity) : nlohmann::json(nullptr)},
+                      {"folder", r->folder.string()}});
+    }
+    t.accuracy_markdown += "\n";
+  }
+  t.accuracy_markdown += "\nAPE translation RMSE / max (m) after SE(3) Umeyama alignment; best per sequence in bold.\n";
+  t.json["accuracy"] = rows;
+}
+
+void stages(const std::vector<RunRecord>& runs, ReportTables& t) {
+  t.stages_markdown = "| Stage (ms, mean per step that ran it) |";
+  std::string rule = "|---|";
+  for (const auto& c : t.configurations) {
+    t.stages_markdown += fmt::format(" {} |", c);
+    rule += "---:|";
+  }
+  t.stages_markdown += fmt::format("\n{}\n", rule);
+  t.stages_csv = "configuration,stage,mean_ms,median_ms,p90_ms,max_ms,count\n";
+  nlohmann::json j = nlohmann::json::object();
+  for (const auto& stage : stage_columns()) {
+    std::string line = fmt::format("| {} |", stage);
+    bool any = false;
+    for (const auto& c : t.configurations) {
+      std::vector<double> all;
+      for (const auto& r : runs) {
+        if (r.configuration != c || r.status != "ok") continue;
+        const auto v = present(r.frames.numeric(stage));
+        all.insert(all.end(), v.begin(), v.end());
+      }
+      const double m = mean_of(all);
+      line += fmt::format(" {} |", num(m, 3));
+      if (all.empty()) continue;
+      any = true;
+      t.stages_csv += fmt::format("{},{},{},{},{},{},{}\n", c, stage, num(m, 4), num(quantile(all, 0.5), 4),
+                                  num(quantile(all, 0.9), 4), num(quantile(all, 1.0), 4), all.size());
+      j[c][stage] = {{"mean_ms", m}, {"median_ms", quantile(all, 0.5)}, {"p90_ms", quantile(all, 0.9)},
+                     {"max_ms", quantile(all, 1.0)}, {"count", all.size()}};
+    }
+    if (any) t.stages_markdown += fmt::format("{}\n", line);
+  }
+  t.json["stages"] = j;
+}
+
+std::vector<double> pooled(const std::vector<RunRecord>& runs, const std::string& cfg, const std::string& column) {
+  std::vector<double> all;
+  for (const auto& r : runs) {
+    if (r.configuration != cfg || r.status != "ok") continue;
+    const auto v = present(r.resources.numeric(column));
+    all.insert(all.end(), v.begin(), v.end());
+  }
+  return all;
+}
+
+void resources(const std::vector<RunRecord>& runs, ReportTables& t) {
+  t.resources_markdown = "| Configuration | runs ok | CPU mean % | CPU p90 % | CPU peak % | RSS mean MB | RSS peak MB "
+                         "| GPU util mean % | GPU mem peak MB | real-time factor |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+  t.resources_csv = "configuration,runs_ok,cpu_mean_percent,cpu_p90_percent,cpu_peak_percent,rss_mean_mb,rss_peak_mb,"
+                    "gpu_util_mean_percent,gpu_mem_peak_mb,realtime_factor_mean\n";
+  nlohmann::json j = nlohmann::json::object();
+  for (const auto& c : t.configurations) {
+    const auto cpu = pooled(runs, c, "cpu_percent");
+    const auto rss = pooled(runs, c, "rss_mb");
+    const auto gpu = pooled(runs, c, "gpu_util_percent");
+    const auto gmem = pooled(runs, c, "gpu_mem_mb");
+    std::vector<double> rtf;
+    std::size_t ok = 0;
+    for (const auto& r : runs) {
+      if (r.configuration != c || r.status != "ok") continue;
+      ++ok;
+      if (!std::isnan(r.realtime_factor)) rtf.push_back(r.realtime_factor);
+    }
+    const double v[] = {mean_of(cpu), quantile(cpu, 0.9), quantile(cpu, 1.0), mean_of(rss), quantile(rss, 1.0),
+                        mean_of(gpu), quantile(gmem, 1.0), mean_of(rtf)};
+    t.resources_markdown += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |\n", c, ok, num(v[0], 1),
+                                        num(v[1], 1), num(v[2], 1), num(v[3], 1), num(v[4], 1),
+                                        gpu.empty() ? "n/a" : num(v[5], 1), gmem.empty() ? "n/a" : num(v[6], 1),
+                                        num(v[7], 2));
+    t.resources_csv += fmt::format("{},{},{},{},{},{},{},{},{},{}\n", c, ok, num(v[0], 2), num(v[1], 2), num(v[2], 2),
+                                   num(v[3], 2), num(v[4], 2), num(v[5], 2), num(v[6], 2), num(v[7], 3));
+    j[c] = {{"runs_ok", ok},           {"cpu_mean_percent", jnum(v[0])}, {"cpu_p90_percent", jnum(v[1])},
+            {"cpu_peak_percent", jnum(v[2])}, {"rss_mean_mb", jnum(v[3])}, {"rss_peak_mb", jnum(v[4])},
+            {"gpu_util_mean_percent", jnum(v[5])}, {"gpu_mem_peak_mb", jnum(v[6])},
+            {"realtime_factor_mean", jnum(v[7])}};
+  }
+  t.resources_markdown += "\nCPU 100 % = one core; samples at ≈10 Hz pooled over the configuration's runs.\n";
+  t.json["resources"] = j;
+}
+
+}  // namespace
+
+const std::vector<std::string>& stage_columns() {
+  static const std::vector<std::string> names = {
+      "retrieveFromVisualSparseMap", "computeJacobianAndUpdateEKF", "generateVisualMapPoints",
+      "updateVisualMapPoints",       "updateReferencePatch",        "feature_extraction_ms",
+      "matching_ms",                 "geometric_validation_ms",     "vio_total_ms",
+      "lio_propagate_ms",            "lio_undistort_ms",            "lio_downsample_ms",
+      "lio_update_ms",               "lio_map_update_ms",           "lio_total_ms",
+      "step_total_ms"};
+  return names;
+}
+
+ReportTables make_tables(const std::vector<RunRecord>& runs) {
+  ReportTables t;
+  for (const auto& r : runs) add_unique(t.sequences, r.sequence);
+  for (const auto& name : all_configurations()) {
+    for (const auto& r : runs) {
+      if (r.configuration == name) add_unique(t.configurations, name);
+    }
+  }
+  for (const auto& r : runs) add_unique(t.configurations, r.configuration);
+  t.json = {{"sequences", t.sequences}, {"configurations", t.configurations}};
+  accuracy(runs, t);
+  stages(runs, t);
+  resources(runs, t);
+  return t;
+}
+
+}  // namespace hylivo::bench

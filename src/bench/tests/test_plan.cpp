@@ -1,0 +1,70 @@
+#include <gtest/gtest.h>
+
+#include <hylivo/bench/plan.hpp>
+#include <hylivo/common/error.hpp>
+
+namespace hylivo::bench {
+namespace {
+
+std::string error_of(const std::string& yaml) {
+  try {
+    parse_plan(yaml);
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ErrorCode::kConfig);
+    return e.what();
+  }
+  return "";
+}
+
+TEST(Plan, ParsesSequencesAndExpandsSweeps) {
+  const Plan p = parse_plan(R"(
+name: t
+configurations: [sd, xfeat_mnn]
+timeout_s: 30
+sequences:
+  - {name: a, scenario: steady, seed: 3, duration_s: 5, set: [camera.noise=2]}
+  - {name: b, bags: [x.bag], config: c.yaml, groundtruth: gt.csv, groundtruth_format: newer_college}
+sweeps:
+  - {name: dark, scenario: cave, key: camera.low_light, values: [1, 0.5, 0.25]}
+)");
+  EXPECT_EQ(p.configurations.size(), 2U);
+  EXPECT_DOUBLE_EQ(p.timeout_s, 30.0);
+  const auto seqs = expand(p);
+  ASSERT_EQ(seqs.size(), 5U);
+  EXPECT_EQ(seqs[0].spec.seed, 3);
+  EXPECT_EQ(seqs[1].spec.groundtruth_format, "newer_college");
+  EXPECT_EQ(seqs[3].spec.name, "dark_0.5");
+  EXPECT_EQ(seqs[3].spec.set.back(), "camera.low_light=0.5");
+  EXPECT_EQ(seqs[3].sweep, "dark");
+  EXPECT_DOUBLE_EQ(*seqs[4].severity, 0.25);
+  EXPECT_FALSE(seqs[0].severity.has_value());
+}
+
+TEST(Plan, ErrorsNameTheProblem) {
+  EXPECT_NE(error_of("configurations: [xfeat_mn]\nsequences: [{name: a, scenario: s}]").find("did you mean 'xfeat_mnn'"),
+            std::string::npos);
+  EXPECT_NE(error_of("configurations: [sd]\nsequence: []").find("sequences"), std::string::npos);
+  EXPECT_NE(error_of("configurations: [sd]\nsequences: [{name: a}]").find("either 'scenario'"), std::string::npos);
+  EXPECT_NE(error_of("configurations: [sd]\nsequences: [{name: a, scenario: s}, {name: a, scenario: t}]")
+                .find("used twice"), std::string::npos);
+  EXPECT_NE(error_of("configurations: [sd]\nsequences: [{name: a, bags: [x]}]").find("needs 'config'"),
+            std::string::npos);
+  EXPECT_NE(error_of("configurations: []\nsequences: [{name: a, scenario: s}]").find("empty"), std::string::npos);
+  EXPECT_NE(error_of("configurations: [sd]\nsweeps: [{name: w, scenario: s, key: k}]").find("values"),
+            std::string::npos);
+  EXPECT_THROW(load_plan("/no/such/plan.yaml"), Error);
+}
+
+TEST(Plan, DefaultPlanIsFourScenariosTimesEveryConfiguration) {
+  const Plan p = default_plan();
+  ASSERT_EQ(expand(p).size(), 4U);
+  EXPECT_EQ(expand(p)[3].spec.scenario, "valley");
+  EXPECT_EQ(p.configurations, all_configurations());
+  EXPECT_EQ(all_configurations().size(), 7U);
+  const Plan round = parse_plan(plan_to_yaml(p));  // the YAML written into a bench folder reads back
+  EXPECT_EQ(round.sequences.size(), 4U);
+  EXPECT_EQ(round.configurations, p.configurations);
+}
+
+}  // namespace
+}  // namespace hylivo::bench

@@ -1,0 +1,165 @@
+// Report from synthetic run folders (no estimator needed), rendered in
+// headless Chromium to check that every plot drew.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+#include <unistd.h>
+
+#include <hylivo/bench/report.hpp>
+#include <hylivo/common/frame_stats_csv.hpp>
+#include <hylivo/io/trajectory_io.hpp>
+
+namespace hylivo::bench {
+namespace {
+namespace fs = std::filesystem;
+
+/// A run folder whose estimate deviates from the ground truth by amp·sin(7t) in x.
+void make_run(const fs::path& dir, const std::string& seq, const std::string& cfg, double amp,
+              const nlohmann::json& bench_extra = nlohmann::json::object()) {
+  fs::create_directories(dir);
+  {
+    io::TumWriter gt(dir / "groundtruth.tum");
+    io::TumWriter est(dir / "trajectory.tum");
+    for (int i = 0; i < 300; ++i) {
+      const double t = 0.05 * i;
+      StampedPose p;
+      p.stamp = from_seconds(50.0 + t);
+      p.p_world_body = {8 * std::cos(0.3 * t), 8 * std::sin(0.3 * t), 0.1 * t};
+      p.q_world_body = Eigen::AngleAxisd(0.3 * t, Eigen::Vector3d::UnitZ());
+      gt.write(p);
+      p.p_world_body.x() += amp * std::sin(7 * t);
+      est.write(p);
+    }
+  }
+  std::string frames = frame_stats_csv_header();
+  for (int i = 0; i < 60; ++i) {
+    FrameStats row;
+    row.stamp = from_seconds(50.0 + 0.25 * i);
+    row.kind = i % 2 == 0 ? StepKind::kLidar : StepKind::kCamera;
+    row.set(Column::kLioTotalMs, 4.0);
+    if (row.kind == StepKind::kCamera) {
+      row.set(Column::kRetrieveMs, 1.0 + amp);
+      row.set(Column::kJacobianUpdateMs, 3.0);
+      row.set(Column::kSparseMapSize, 100 + i);
+      if (cfg != "sd") {
+        row.set(Column::kFeatureNum, 900);
+        row.set(Column::kInitialMatches, 400);
+        row.set(Column::kInlierMatches, 300 + i);
+        row.set(Column::kFeatureExtractionMs, 12.0);
+      }
+    }
+    append_frame_stats_csv(frames, row);
+  }
+  std::ofstream(dir / "frames.csv") << frames;
+  std::ofstream res(dir / "resources.csv");
+  res << "t_s,cpu_percent,rss_mb,gpu_util_percent,gpu_mem_mb\n";
+  for (int i = 0; i < 30; ++i) res << 0.1 * i << ',' << 80 + i << ',' << 200 + i << ",,\n";
+  res.close();
+  std::ofstream(dir / "summary.json") << nlohmann::json{{"status", "ok"}, {"frontend", cfg}, {"config_name", seq},
+                                                        {"realtime_factor", 1.5}, {"wall_time_s", 10.0}}.dump();
+  nlohmann::json bench = {{"sequence", seq}, {"configuration", cfg}, {"status", "ok"}};
+  bench.update(bench_extra);
+  std::ofstream(dir / "bench.json") << bench.dump();
+}
+
+class Report : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("hylivo_report_" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    make_run(dir_ / "runs/steady/sd", "steady", "sd", 0.10);
+    make_run(dir_ / "runs/steady/xfeat_mnn", "steady", "xfeat_mnn", 0.02);
+    make_run(dir_ / "runs/cave/sd", "cave", "sd", 0.05);
+    make_run(dir_ / "runs/cave/xfeat_mnn", "cave", "xfeat_mnn", 0.30);
+    for (const double sev : {1.0, 2.0}) {
+      for (const char* cfg : {"sd", "xfeat_mnn"}) {
+        const std::string seq = fmt::format("dark_{:g}", sev);
+        make_run(dir_ / "runs" / seq / cfg, seq, cfg, 0.05 * sev,
+                 {{"sweep", "dark"}, {"severity_key", "camera.low_light"}, {"severity", sev}});
+      }
+    }
+    fs::create_directories(dir_ / "runs/steady/sp_lg");
+    std::ofstream(dir_ / "runs/steady/sp_lg/summary.json")
+        << R"({"status": "error", "exit_code": 9, "error": "model file 'lightglue.safetensors' not found"})";
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path dir_;
+};
+
+TEST_F(Report, TablesFromRunFolders) {
+  const auto runs = collect_runs({dir_ / "runs"});
+  ASSERT_EQ(runs.size(), 9U);
+  const ReportTables t = make_tables(runs);
+  EXPECT_EQ(t.configurations, (std::vector<std::string>{"sd", "sp_lg", "xfeat_mnn"}));
+  EXPECT_EQ(t.sequences.front(), "cave");
+  // amp·sin(7t) in x only: after SE(3) alignment the RMSE is close to amp/√2.
+  const RunRecord& steady_sd = *std::find_if(runs.begin(), runs.end(),
+                                             [](const RunRecord& r) { return r.sequence == "steady" && r.configuration == "sd"; });
+  EXPECT_NEAR(steady_sd.ape->stats.rmse, 0.1 / std::sqrt(2.0), 0.01);
+  const std::regex steady_row(R"(\| steady \| [0-9.]+ / [0-9.]+ \| skipped \| \*\*[0-9.]+\*\* / \*\*[0-9.]+\*\* \|)");
+  EXPECT_TRUE(std::regex_search(t.accuracy_markdown, steady_row)) << t.accuracy_markdown;
+  EXPECT_NE(t.stages_markdown.find("| retrieveFromVisualSparseMap | 1.075 |  | 1.117 |"), std::string::npos)
+      << t.stages_markdown;
+  EXPECT_NE(t.stages_csv.find("xfeat_mnn,feature_extraction_ms,12.0000"), std::string::npos);
+  EXPECT_EQ(t.stages_csv.find("sd,feature_extraction_ms"), std::string::npos);
+  EXPECT_DOUBLE_EQ(t.json["resources"]["sd"]["cpu_mean_percent"].get<double>(), 94.5);
+  EXPECT_DOUBLE_EQ(t.json["resources"]["sd"]["realtime_factor_mean"].get<double>(), 1.5);
+  EXPECT_TRUE(t.json["resources"]["sd"]["gpu_mem_peak_mb"].is_null());
+  const auto data = plot_data(runs, t);
+  ASSERT_TRUE(data["sweeps"].contains("dark"));
+  EXPECT_EQ(data["sweeps"]["dark"]["configurations"]["sd"]["severity"].size(), 2U);
+}
+
+std::string run_chromium(const fs::path& html, const fs::path& profile) {
+  const std::string cmd = "chromium --headless --no-sandbox --disable-gpu --disable-background-networking "
+                          "--disable-component-update --disable-sync --no-first-run --disable-extensions "
+                          "--user-data-dir=" + profile.string() +
+                          " --virtual-time-budget=5000 --dump-dom 'file://" + html.string() + "' 2>/dev/null";
+  std::string out;
+  if (std::FILE* p = ::popen(cmd.c_str(), "r")) {
+    char buf[65536];
+    for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, p)) > 0;) out.append(buf, n);
+    ::pclose(p);
+  }
+  return out;
+}
+
+std::size_t count(const std::string& s, const std::string& what) {
+  std::size_t n = 0;
+  for (std::size_t at = s.find(what); at != std::string::npos; at = s.find(what, at + 1)) ++n;
+  return n;
+}
+
+TEST_F(Report, HtmlRendersEveryPlotInHeadlessChromium) {
+  const auto runs = collect_runs({dir_ / "runs"});
+  write_report(runs, dir_ / "report");
+  for (const char* f : {"index.html", "plotly.js", "data.js", "accuracy.md", "accuracy.csv", "report.json",
+                        "stages.csv", "resources.csv", "report.md"}) {
+    EXPECT_TRUE(fs::exists(dir_ / "report" / f)) << f;
+  }
+  ASSERT_EQ(std::system("command -v chromium >/dev/null 2>&1"), 0)
+      << "chromium is needed for this test (Debian package 'chromium', listed in deps/debian-packages.txt)";
+  const std::string dom = run_chromium(dir_ / "report/index.html", dir_ / "chromium-profile");
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(dom, m, std::regex(R"re(id="hy-status" data-total="(\d+)" data-rendered="(\d+)")re")))
+      << dom.substr(0, 2000);
+  const int total = std::stoi(m[1]);
+  // accuracy bars, stages, CPU + RSS boxes, RTF, one sweep, and per sequence (5) trajectory, position and
+  // yaw error, SparseMapSize, CPU, RSS; FeatureNum and matches where a hybrid front-end ran.
+  EXPECT_GE(total, 6 + 5 * 6);
+  EXPECT_EQ(std::stoi(m[2]), total);
+  EXPECT_EQ(count(dom, "data-rendered=\"yes\""), static_cast<std::size_t>(total));
+  EXPECT_EQ(count(dom, "class=\"hy-plot"), static_cast<std::size_t>(total));
+  EXPECT_GE(count(dom, "class=\"main-svg\""), static_cast<std::size_t>(total));
+  EXPECT_EQ(dom.find("data-error=\""), std::string::npos);
+}
+
+}  // namespace
+}  // namespace hylivo::bench
