@@ -3,6 +3,9 @@
 // truth, per-axis RMSE, real-time factor, exposure tracking. Long: not a test.
 //   bench_vio_e2e --benchmark_filter=Room      the box room with obstacles ("steady")
 //   bench_vio_e2e --benchmark_filter=Corridor  LiDAR-degenerate along x, well lit
+//   bench_vio_e2e --benchmark_filter=Lights    the corridor with local lights switching
+//                                              (half the faces ×0.5 / ×1.6): SD's baseline
+//                                              under illumination change for the hybrid module
 #include <benchmark/benchmark.h>
 
 #include "../tests/lio_sd_run.hpp"
@@ -24,6 +27,7 @@ void report(benchmark::State& bm, const RunResult& r) {
   bm.counters["exposure_r"] = r.exposure_correlation;
   bm.counters["exposure_max_rel_err"] = r.exposure_max_rel_error;
   bm.counters["patches"] = r.mean_patches;
+  bm.counters["rejected"] = r.mean_rejected;
 }
 
 RunOptions options(bool corridor, bool with_sd) {
@@ -47,8 +51,18 @@ void BM_Room(benchmark::State& bm) {
 void BM_Corridor(benchmark::State& bm) {
   for (auto _ : bm) report(bm, LioSdRun(options(true, bm.range(0) != 0)).run());
 }
+void BM_Lights(benchmark::State& bm) {
+  RunOptions o = options(true, bm.range(0) != 0);
+  o.face_light = [](double t, int face) {
+    const int phase = static_cast<int>(t / 4.0) % 3;  // every 4 s: off, dim, bright on odd faces
+    if (face % 2 == 0 || phase == 0) return 1.0;
+    return phase == 1 ? 0.5 : 1.6;
+  };
+  for (auto _ : bm) report(bm, LioSdRun(o).run());
+}
 BENCHMARK(BM_Room)->ArgName("sd")->Arg(0)->Arg(1)->Iterations(1)->Unit(benchmark::kSecond);
 BENCHMARK(BM_Corridor)->ArgName("sd")->Arg(0)->Arg(1)->Iterations(1)->Unit(benchmark::kSecond);
+BENCHMARK(BM_Lights)->ArgName("sd")->Arg(1)->Iterations(1)->Unit(benchmark::kSecond);
 
 }  // namespace
 

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <limits>
 
 #include <opencv2/core/mat.hpp>
@@ -20,13 +21,14 @@ class BoxScene {
  public:
   explicit BoxScene(const lio::testing::WorldOptions& world) : world_(world) {}
 
-  /// Texture intensity seen along the ray (0 when nothing is hit).
-  [[nodiscard]] double shade(const Eigen::Vector3d& o, const Eigen::Vector3d& d) const {
+  /// Texture intensity seen along the ray (0 when nothing is hit), and the face hit.
+  [[nodiscard]] double shade(const Eigen::Vector3d& o, const Eigen::Vector3d& d, int& face_out) const {
     double best = std::numeric_limits<double>::infinity();
     int face = -1;
     Eigen::Vector3d hit;
     exit_room(o, d, best, face);
     for (std::size_t i = 0; i < world_.obstacles.size(); ++i) enter_box(world_.obstacles[i], static_cast<int>(i) + 1, o, d, best, face);
+    face_out = face;
     if (face < 0) return 0.0;
     hit = o + best * d;
     const int axis = face % 3;
@@ -34,13 +36,17 @@ class BoxScene {
     return wall_texture(a + 13.0 * face, b + 7.0 * face);
   }
 
+  /// `face_gain(face)` scales the light of each face (a local illumination change).
   [[nodiscard]] cv::Mat render(const Camera& camera, const Eigen::Matrix3d& R_world_cam,
-                               const Eigen::Vector3d& p_world_cam, double gain) const {
+                               const Eigen::Vector3d& p_world_cam, double gain,
+                               const std::function<double(int)>& face_gain = {}) const {
     cv::Mat img(camera.height(), camera.width(), CV_8UC1);
     for (int y = 0; y < camera.height(); ++y) {
       auto* row = img.ptr<std::uint8_t>(y);
       for (int x = 0; x < camera.width(); ++x) {
-        const double v = gain * shade(p_world_cam, R_world_cam * camera.unproject(Eigen::Vector2d(x, y)));
+        int face = -1;
+        double v = gain * shade(p_world_cam, R_world_cam * camera.unproject(Eigen::Vector2d(x, y)), face);
+        if (face_gain && face >= 0) v *= face_gain(face);
         row[x] = static_cast<std::uint8_t>(std::clamp(std::lround(v), 0L, 255L));
       }
     }

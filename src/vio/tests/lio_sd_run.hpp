@@ -24,6 +24,7 @@ struct RunOptions {
   double duration_s = 20.0;
   int width = 640, height = 480;
   std::function<double(double)> gain = [](double) { return 1.0; };  ///< image gain over time
+  std::function<double(double, int)> face_light;  ///< local light per (time, face); empty: uniform
 };
 
 struct RunResult {
@@ -35,6 +36,7 @@ struct RunResult {
   double exposure_max_rel_error = 0.0;
   double median_vio_ms = 0.0;
   double mean_patches = 0.0;
+  double mean_rejected = 0.0;  ///< patches rejected by the error gate per frame
   int steps = 0;
 };
 
@@ -96,6 +98,7 @@ class LioSdRun : public lio::testing::SequenceSink {
       std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
       r.median_vio_ms = v[v.size() / 2];
       r.mean_patches = patches_ / static_cast<double>(tau_.size());
+      r.mean_rejected = rejected_ / static_cast<double>(tau_.size());
     }
     return r;
   }
@@ -125,7 +128,9 @@ class LioSdRun : public lio::testing::SequenceSink {
       const Eigen::Matrix3d R_world_cam = truth.R * R_cam_imu().transpose();
       const Eigen::Vector3d p_world_cam = truth.t - R_world_cam * Eigen::Vector3d(0.02, -0.05, 0.03);
       image.stamp = end;
-      image.image = scene_.render(camera_, R_world_cam, p_world_cam, o_.gain(t));
+      std::function<double(int)> light;
+      if (o_.face_light) light = [this, t](int face) { return o_.face_light(t, face); };
+      image.image = scene_.render(camera_, R_world_cam, p_world_cam, o_.gain(t), light);
     }
     FrameStats stats;
     Stopwatch sw;
@@ -140,6 +145,7 @@ class LioSdRun : public lio::testing::SequenceSink {
           std::max(result_.exposure_max_rel_error, std::abs(tau_.back() / tau_true_.back() - 1.0));
       vio_ms_.push_back(stats.get(Column::kVioTotalMs));
       patches_ += stats.get(Column::kVioPatchesUsed);
+      rejected_ += stats.get(Column::kVioPatchesRejected);
     }
     result_.estimator_s += 1e-3 * sw.elapsed_ms();
     const Eigen::Vector3d e = lio_.state().p_world_imu - truth.t;
@@ -162,7 +168,7 @@ class LioSdRun : public lio::testing::SequenceSink {
   double sum_sq_ = 0.0;
   Eigen::Vector3d sum_axis_ = Eigen::Vector3d::Zero();
   std::vector<double> tau_, tau_true_, vio_ms_;
-  double gain0_ = 1.0, patches_ = 0.0;
+  double gain0_ = 1.0, patches_ = 0.0, rejected_ = 0.0;
 };
 
 /// A corridor along x whose end walls are beyond the LiDAR range: the LiDAR
