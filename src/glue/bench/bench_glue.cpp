@@ -2,7 +2,8 @@
 // SuperPoint-LightGlue (random full-size 9 x 256 x 4 weights; full depth and
 // adaptive), SuperGlue outdoor (random 9 self/cross pairs), LighterGlue-L3
 // (trained weights, real XFeat features). Counters: workspace bytes of the
-// matcher and the peak resident memory of the process.
+// matcher and the peak resident memory of the process. CPU time is that of the
+// whole process (all threads): on an idle machine, wall time ~ CPU time / threads.
 #include <random>
 
 #include <benchmark/benchmark.h>
@@ -74,6 +75,7 @@ BENCHMARK(BM_LightGlueSuperPoint)
     ->ArgNames({"adaptive", "threads"})
     ->ArgsProduct({{0, 1}, {1, 2}})
     ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
     ->UseRealTime();
 
 // Adaptive depth with an exit forced after layer 4 of 9 (token-confidence biases
@@ -90,7 +92,7 @@ void BM_LightGlueSuperPointStopAfter4(benchmark::State& state) {
   run(state, static_cast<int>(state.range(0)), matcher, a, b, matcher.network());
   state.counters["layers_run"] = matcher.result().layers_run;
 }
-BENCHMARK(BM_LightGlueSuperPointStopAfter4)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_LightGlueSuperPointStopAfter4)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 
 void BM_SuperGlueOutdoor(benchmark::State& state) {
   SuperGlueMatcher matcher(SuperGlueWeights::from_tensors(random_superglue_tensors({}, 7), 4), {});
@@ -98,7 +100,7 @@ void BM_SuperGlueOutdoor(benchmark::State& state) {
   const auto b = random_features(kPoints, 256, 2);
   run(state, static_cast<int>(state.range(0)), matcher, a, b, matcher.network());
 }
-BENCHMARK(BM_SuperGlueOutdoor)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_SuperGlueOutdoor)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 
 void BM_LighterGlue(benchmark::State& state) {
   const std::string dir = std::string(HYLIVO_SHARED_DIR) + "/testdata/lighterglue/";
@@ -114,7 +116,7 @@ void BM_LighterGlue(benchmark::State& state) {
   }
   run(state, static_cast<int>(state.range(0)), matcher, f[0], f[1], matcher.network());
 }
-BENCHMARK(BM_LighterGlue)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_LighterGlue)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 
 }  // namespace
 }  // namespace hylivo::glue
