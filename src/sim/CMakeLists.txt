@@ -21,3 +21,8 @@ hylivo_test(sim_sequence
   SOURCES tests/test_sim_sequence.cpp
   DEPS hylivo::sim nlohmann_json::nlohmann_json yaml-cpp
   TIMEOUT 240)
+
+hylivo_test(sim_truth
+  SOURCES tests/test_sim_truth.cpp
+  DEPS hylivo::sim yaml-cpp
+  TIMEOUT 240)

@@ -8,6 +8,9 @@ namespace hylivo::sim {
 namespace {
 
 constexpr int kOctaves = 7;
+/// cos, sin of the per-octave lattice rotations (0.0, 0.72, 1.44, ... rad).
+constexpr float kRot[kOctaves][2] = {{1.F, 0.F},           {0.7518F, 0.6594F},  {0.1304F, 0.9915F}, {-0.5557F, 0.8314F},
+                                     {-0.9660F, 0.2586F}, {-0.8968F, -0.4425F}, {-0.3824F, -0.9240F}};
 
 inline std::uint32_t lattice_hash(std::int32_t ix, std::int32_t iy, std::uint32_t layer, std::uint64_t seed) {
   std::uint64_t h = seed ^ (static_cast<std::uint64_t>(layer) << 48U);
@@ -53,21 +56,28 @@ float Texture::value_noise(float x, float y, std::uint32_t layer) const {
 float Texture::pattern(const Material& m, const Eigen::Vector3f& p, const Eigen::Vector3f& n,
                        float footprint_m) const {
   const Eigen::Vector2f uv = surface_uv(p, n);
-  float sum = 0.F, norm = 0.F, amp = 1.F, wavelength = m.scale_m;
+  // Natural images have an amplitude spectrum ~ 1/f: equal energy per octave, so every
+  // octave gets (nearly) the same amplitude.
+  float sum = 0.F, norm2 = 0.F, amp = 1.F, wavelength = m.scale_m;
   for (int k = 0; k < kOctaves; ++k) {
     // Fade octaves whose wavelength approaches the pixel footprint (their mean is 0).
     const float weight = std::clamp(wavelength / (3.F * footprint_m) - 1.F, 0.F, 1.F);
-    norm += amp;
+    norm2 += amp * amp;
     if (weight > 0.F) {
+      // Each octave on its own rotated lattice: no axis-aligned block structure.
       const float f = 1.F / wavelength;
-      sum += weight * amp * value_noise(uv.x() * f + 17.3F * static_cast<float>(k), uv.y() * f, static_cast<std::uint32_t>(k));
+      const float x = (kRot[k][0] * uv.x() - kRot[k][1] * uv.y()) * f + 17.3F * static_cast<float>(k);
+      const float y = (kRot[k][1] * uv.x() + kRot[k][0] * uv.y()) * f;
+      sum += weight * amp * value_noise(x, y, static_cast<std::uint32_t>(k));
     }
-    amp *= 0.5F;  // 1/f amplitude spectrum
+    amp *= 0.9F;
     wavelength *= 0.5F;
   }
-  const float fbm = 1.7F * sum / norm;
-  const float stain_field = value_noise(uv.x() / (0.7F * m.scale_m), uv.y() / (0.7F * m.scale_m), 40U);
-  const float stain = smoothstep(0.25F, 0.55F, stain_field);
+  const float fbm = sum / std::sqrt(norm2);
+  const float s1 = 1.F / (0.8F * m.scale_m);
+  const float stain_field =
+      value_noise(uv.x() * s1, uv.y() * s1, 40U) + 0.5F * value_noise(2.3F * uv.x() * s1, 2.3F * uv.y() * s1, 42U);
+  const float stain = smoothstep(0.3F, 0.7F, stain_field);
   return (1.F + m.contrast * fbm) * (1.F - m.stains * stain);
 }
 

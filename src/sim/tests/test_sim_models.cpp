@@ -2,6 +2,7 @@
 // projection, LiDAR geometry and the degeneracy of the cave's smooth stretches.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include <gtest/gtest.h>
 
@@ -97,6 +98,8 @@ LidarInformation info_at(const World& world, double x) {
 TEST(Degeneracy, CaveSmoothStretchIsDegenerateAlongTheAxis) {
   const World world(lidar_only("cave", 60.0));
   const LidarInformation mid = info_at(world, 43.0);  // middle of the first 70 m smooth stretch
+  std::printf("cave position eigenvalue ratio: smooth stretch %.2e (%d points), chamber %.2e\n",
+              mid.position_ratio(), mid.points, info_at(world, 0.0).position_ratio());
   EXPECT_GT(mid.points, 10000);
   EXPECT_LT(mid.position_ratio(), 1e-3);
   EXPECT_GT(std::abs(mid.weakest_direction.x()), 0.99);  // the tunnel axis

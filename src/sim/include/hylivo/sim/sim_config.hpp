@@ -118,8 +118,8 @@ struct CameraSimConfig {
   double read_noise_e = 6.0;         ///< read noise sigma (electrons)
   double vignetting = 0.35;          ///< brightness loss at the image corner
   double response_gamma = 1.0;       ///< response curve out = in^gamma (1: linear)
-  int max_subexposures = 6;          ///< motion blur: sub-exposures along the trajectory
-  double blur_step_px = 1.0;         ///< image motion per sub-exposure
+  int max_subexposures = 5;          ///< motion blur: sub-exposures along the trajectory
+  double blur_step_px = 1.5;         ///< image motion per sub-exposure
 };
 template <class V>
 void fields(V& v, CameraSimConfig& c) {
