@@ -1,8 +1,21 @@
 hylivo_library(hybrid
   SOURCES pose_ransac.cpp lidar_association.cpp tracks.cpp frontend.cpp hybrid_updater.cpp local_mapping.cpp
-  PUBLIC_DEPS hylivo::common hylivo::vio hylivo::features)
+  PUBLIC_DEPS hylivo::common hylivo::vio hylivo::features hylivo::glue)
 
 hylivo_test(hybrid
   SOURCES tests/test_pose_ransac.cpp tests/test_lidar_association.cpp tests/test_tracks.cpp
           tests/test_frontend.cpp tests/test_hybrid_updater.cpp
   DEPS hylivo::hybrid)
+
+# End to end through the simulator, the bag reader and the pipeline: modules
+# above this one, used by this test only (linked by name at generate time).
+# Opt-in (-DHYLIVO_HYBRID_E2E=ON) until the integrated build has run it.
+option(HYLIVO_HYBRID_E2E "Build the hybrid end-to-end test (simulator + pipeline)" OFF)
+if(HYLIVO_HYBRID_E2E AND EXISTS ${PROJECT_SOURCE_DIR}/src/sim/CMakeLists.txt
+   AND EXISTS ${PROJECT_SOURCE_DIR}/src/pipeline/CMakeLists.txt AND EXISTS ${PROJECT_SOURCE_DIR}/src/eval/CMakeLists.txt)
+  hylivo_test(hybrid_e2e
+    SOURCES tests/test_hybrid_e2e.cpp
+    DEPS hylivo::hybrid hylivo::pipeline hylivo::sim hylivo::eval hylivo::io
+    LABELS e2e
+    TIMEOUT 300)
+endif()

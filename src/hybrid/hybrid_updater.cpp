@@ -11,6 +11,7 @@
 #include <hylivo/common/timer.hpp>
 #include <hylivo/features/pairs.hpp>
 #include <hylivo/features/registry.hpp>
+#include <hylivo/glue/register.hpp>
 #include <hylivo/lio/iterated_update.hpp>
 
 namespace hylivo::hybrid {
@@ -267,7 +268,9 @@ void HybridUpdater::update(const ImageFrame& image, const lio::LidarFrameContext
 std::unique_ptr<HybridUpdater> make_hybrid_updater(std::string_view frontend, const SensorConfig& sensors,
                                                    const vio::VioConfig& vio,
                                                    const features::FeaturesConfig& features,
-                                                   const HybridConfig& config) {
+                                                   const HybridConfig& config, const glue::GlueConfig& glue) {
+  features::register_builtin();
+  glue::register_glue(glue);
   const features::PairSpec& pair = features::find_pair(frontend);
   auto front = std::make_unique<FeatureFrontend>(features::make_extractor(std::string(pair.extractor), features),
                                                  features::make_matcher(std::string(pair.matcher), features),

@@ -23,6 +23,7 @@
 
 #include <hylivo/common/calibration.hpp>
 #include <hylivo/features/config.hpp>
+#include <hylivo/glue/config.hpp>
 #include <hylivo/hybrid/config.hpp>
 #include <hylivo/hybrid/frontend.hpp>
 #include <hylivo/hybrid/lidar_association.hpp>
@@ -120,11 +121,13 @@ class HybridUpdater : public lio::VisualUpdater {
 };
 
 /// The hybrid updater of a frontend pair name (orb_hd, sp_sg, sp_lg,
-/// xfeat_mnn, xfeat_lg; see hylivo/features/pairs.hpp). The extractor and
-/// matcher must be registered (features::register_builtin(), glue::register_glue()).
+/// xfeat_mnn, xfeat_lg; see hylivo/features/pairs.hpp). Registers the
+/// built-in extractors/matchers and the transformer matchers (with `glue`).
+/// Throws hylivo::Error(kConfig) for an unknown pair, kModelMissing when
+/// the pair's weights are missing.
 std::unique_ptr<HybridUpdater> make_hybrid_updater(std::string_view frontend, const SensorConfig& sensors,
                                                    const vio::VioConfig& vio,
                                                    const features::FeaturesConfig& features,
-                                                   const HybridConfig& config);
+                                                   const HybridConfig& config, const glue::GlueConfig& glue = {});
 
 }  // namespace hylivo::hybrid
