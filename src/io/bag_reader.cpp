@@ -94,7 +94,13 @@ BagReader::BagReader(const std::filesystem::path& path, const std::vector<std::s
     : impl_(std::make_unique<Impl>()) {
   impl_->path = path;
   impl_->topics.insert(topics.begin(), topics.end());
-  { detail::BagScanner check(path); }  // missing file / not a bag: clear errors before rosbag
+  // Missing file / not a bag: clear errors; a damaged bag never reaches
+  // rosbag_storage, which trusts the offsets in the file.
+  detail::BagScanner check(path);
+  if (!check.validate()) {
+    impl_->open_recovery(check.damage().value_or("damaged"));
+    return;
+  }
   try {
     impl_->open_rosbag();
   } catch (const rosbag::BagException& e) {

@@ -117,7 +117,7 @@ bool BagScanner::read_record(Record& rec, bool read_data) {
   }
   const int op = op_of(rec.header);
   rec.data.clear();
-  if (read_data && (op == kOpChunk || op == kOpConnection)) {
+  if (read_data && (op == kOpChunk || op == kOpConnection || op == 0x04)) {
     rec.data.resize(data_len);
     in_.read(reinterpret_cast<char*>(rec.data.data()), data_len);
     if (!in_) {
@@ -183,6 +183,7 @@ bool decompress(const std::string& compression, std::vector<std::uint8_t>& src, 
 
 bool BagScanner::parse_chunk(const std::vector<std::uint8_t>& chunk, std::uint64_t chunk_offset) {
   std::size_t pos = 0;
+  record_starts_.clear();
   std::map<std::string, std::string> header;
   while (pos < chunk.size()) {
     if (chunk.size() - pos < 8) break;
@@ -200,6 +201,7 @@ bool BagScanner::parse_chunk(const std::vector<std::uint8_t>& chunk, std::uint64
       if (!field_u32(header, "conn", m.connection) || !field_time(header, m.time)) break;
       m.data = data;
       pending_.push_back(m);
+      record_starts_.push_back(static_cast<std::uint32_t>(pos));
     } else {
       break;
     }
@@ -246,6 +248,73 @@ bool BagScanner::next(Message& out) {
   }
   out = pending_[next_pending_++];
   return true;
+}
+
+bool BagScanner::check_index(const Record& rec, const std::vector<std::uint32_t>& message_offsets) {
+  std::uint32_t ver = 0, count = 0;
+  if (!field_u32(rec.header, "ver", ver) || !field_u32(rec.header, "count", count) ||
+      rec.data.size() != static_cast<std::size_t>(count) * 12) {
+    set_damage(rec.offset, "malformed index record");
+    return false;
+  }
+  for (std::uint32_t i = 0; i < count; ++i) {
+    const std::uint32_t offset = read_u32(rec.data.data() + i * 12 + 8);
+    if (!std::binary_search(message_offsets.begin(), message_offsets.end(), offset)) {
+      set_damage(rec.offset, "index entry does not point at a message of its chunk");
+      return false;
+    }
+  }
+  return true;
+}
+
+bool BagScanner::validate() {
+  pos_ = kMagicSize;
+  Record rec;
+  std::vector<std::uint32_t> offsets;      // message record offsets in the last chunk
+  std::vector<std::uint64_t> chunk_starts;
+  std::vector<std::uint64_t> chunk_refs;   // chunk_pos of chunk info records
+  while (!damage_ && read_record(rec, true)) {
+    const int op = op_of(rec.header);
+    if (op == kOpChunk) {
+      std::uint32_t size = 0;
+      std::string error;
+      const auto comp = rec.header.find("compression");
+      if (!field_u32(rec.header, "size", size) || size > kMaxChunk || comp == rec.header.end() ||
+          !decompress(comp->second, rec.data, size, chunk_, error)) {
+        set_damage(rec.offset, error.empty() ? "malformed chunk header" : error);
+        break;
+      }
+      chunk_starts.push_back(rec.offset);
+      pending_.clear();
+      if (!parse_chunk(chunk_, rec.offset)) break;
+      offsets = record_starts_;  // index entries hold the offset of the message record in the chunk
+      std::sort(offsets.begin(), offsets.end());
+    } else if (op == 0x04) {
+      if (!check_index(rec, offsets)) break;
+    } else if (op == 0x06) {
+      const auto it = rec.header.find("chunk_pos");
+      if (it == rec.header.end() || it->second.size() != 8) {
+        set_damage(rec.offset, "malformed chunk info record");
+        break;
+      }
+      std::uint64_t p = 0;
+      std::memcpy(&p, it->second.data(), 8);
+      chunk_refs.push_back(p);
+    } else if (op != kOpConnection && op != 0x03) {
+      set_damage(rec.offset, fmt::format("unknown record op {}", op));
+      break;
+    }
+  }
+  for (const std::uint64_t p : chunk_refs) {
+    if (!damage_ && !std::binary_search(chunk_starts.begin(), chunk_starts.end(), p)) {
+      set_damage(p, "chunk info points at no chunk");
+    }
+  }
+  if (!damage_ && chunk_refs.size() != chunk_starts.size()) set_damage(pos_, "index incomplete (bag not closed?)");
+  pending_.clear();
+  connections_.clear();
+  pos_ = kMagicSize;
+  return !damage_;
 }
 
 ChunkStats BagScanner::chunk_stats() {

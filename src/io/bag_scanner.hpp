@@ -36,6 +36,11 @@ class BagScanner {
   /// Next message record of any connection, chunk order, time-sorted within a
   /// chunk. False at the end of the data or at damage (see damage()).
   bool next(Message& out);
+  /// Checks the whole file (every chunk decompressed, every record in bounds,
+  /// every index entry pointing at a message record of its chunk, every chunk
+  /// info pointing at a chunk) before rosbag_storage, which trusts these
+  /// offsets, reads it. False (and damage()) when anything is inconsistent.
+  bool validate();
   /// Walks chunk headers only (no decompression) for statistics; stops at damage.
   ChunkStats chunk_stats();
 
@@ -52,6 +57,7 @@ class BagScanner {
   bool read_record(Record& rec, bool read_data);
   bool load_next_chunk();
   bool parse_chunk(const std::vector<std::uint8_t>& chunk, std::uint64_t chunk_offset);
+  bool check_index(const Record& rec, const std::vector<std::uint32_t>& message_offsets);
   void set_damage(std::uint64_t offset, const std::string& what);
   void add_connection(const std::map<std::string, std::string>& header, std::span<const std::uint8_t> data);
 
@@ -63,6 +69,7 @@ class BagScanner {
   std::optional<std::string> damage_;
   std::vector<std::uint8_t> chunk_;  ///< decompressed data of the current chunk
   std::vector<Message> pending_;     ///< messages of the current chunk, time-sorted
+  std::vector<std::uint32_t> record_starts_;  ///< chunk offset of each pending_ record (before sorting)
   std::size_t next_pending_ = 0;
 };
 

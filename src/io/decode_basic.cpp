@@ -31,7 +31,7 @@ void decode_imu(std::span<const std::uint8_t> bytes, double accel_scale, ImuSamp
   out.accel = get_vector3(r) * accel_scale;
   r.skip(9 * 8);
   if (!out.gyro.allFinite() || !out.accel.allFinite()) {
-    fail(ErrorCode::kBadData, "sensor_msgs/Imu at {:.9f} s has NaN/Inf angular velocity or acceleration; "
+    fail(ErrorCode::kNonFinite, "sensor_msgs/Imu at {:.9f} s has NaN/Inf angular velocity or acceleration; "
          "the IMU data is invalid (check the driver or cut this part of the bag)", to_seconds(out.stamp));
   }
 }

@@ -79,7 +79,7 @@ void resolve(Layout& l, const LidarCalibration& calib) {
   l.z = find_field(l, {"z"});
   for (const std::size_t i : {l.x, l.y, l.z}) {
     if (i == kNoField || (l.fields[i].datatype != 7 && l.fields[i].datatype != 8)) {
-      fail(ErrorCode::kUnsupported, "PointCloud2 needs float32/float64 fields x, y, z; it has: {}", field_list(l));
+      fail(ErrorCode::kMissingField, "PointCloud2 needs float32/float64 fields x, y, z; it has: {}", field_list(l));
     }
   }
   l.intensity = find_field(l, {"intensity", "reflectivity"});
@@ -89,7 +89,7 @@ void resolve(Layout& l, const LidarCalibration& calib) {
   } else {
     l.time = find_field(l, {calib.time_field.c_str()});
     if (l.time == kNoField) {
-      fail(ErrorCode::kUnsupported, "PointCloud2 has no per-point time field '{}' (sensors.lidar.time_field); it has: "
+      fail(ErrorCode::kMissingField, "PointCloud2 has no per-point time field '{}' (sensors.lidar.time_field); it has: "
            "{}", calib.time_field, field_list(l));
     }
   }

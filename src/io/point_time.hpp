@@ -2,6 +2,8 @@
 // Interpretation of a PointCloud2 per-point time field (internal to io).
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <string>
 
 #include <hylivo/common/calibration.hpp>
@@ -38,7 +40,7 @@ class PointTimeDecoder {
       const double stamp_s = static_cast<double>(stamp / kNsPerSec);
       offset_s = (seconds - stamp_s) - static_cast<double>(stamp % kNsPerSec) * 1e-9;
     }
-    const double ns = std::clamp(offset_s * 1e9, -2.0e9, 2.0e9);  // a sweep lasts far less than 2 s
+    const double ns = std::clamp(offset_s * 1e9, -1.0e9, 1.0e9);  // a sweep lasts far less than 1 s
     return static_cast<std::int32_t>(std::llround(ns));
   }
 
@@ -51,11 +53,12 @@ class PointTimeDecoder {
 /// (drivers that stamp the end of a sweep), so that all offsets are >= 0.
 inline void rebase_to_earliest(LidarScan& scan) {
   if (scan.points.empty()) return;
-  std::int32_t min_offset = 0;
-  for (const auto& p : scan.points) min_offset = std::min(min_offset, p.offset_ns);
+  std::int64_t min_offset = 0;
+  for (const auto& p : scan.points) min_offset = std::min<std::int64_t>(min_offset, p.offset_ns);
   if (min_offset >= 0) return;
   scan.stamp += min_offset;
-  for (auto& p : scan.points) p.offset_ns -= min_offset;
+  constexpr std::int64_t kMax = std::numeric_limits<std::int32_t>::max();
+  for (auto& p : scan.points) p.offset_ns = static_cast<std::int32_t>(std::min(p.offset_ns - min_offset, kMax));
 }
 
 }  // namespace hylivo::io::detail

@@ -39,7 +39,7 @@ struct SensorStream::Impl {
   double accel_scale = 1.0;
 
   void warn(const std::string& kind, const std::string& text);
-  void data_problem(const std::string& kind, const std::string& text);
+  void data_problem(ErrorCode code, const std::string& kind, const std::string& text);
   void collect_reader_warnings();
   bool decode(const BagMessage& m, SensorRole role, SensorMessage& out);
   bool check_order(SensorRole role, TimeNs stamp, const std::string& topic);
@@ -55,8 +55,8 @@ void SensorStream::Impl::warn(const std::string& kind, const std::string& text) 
   }
 }
 
-void SensorStream::Impl::data_problem(const std::string& kind, const std::string& text) {
-  if (options.strict) fail(ErrorCode::kBadData, "{} (strict mode; drop --strict to skip such messages)", text);
+void SensorStream::Impl::data_problem(ErrorCode code, const std::string& kind, const std::string& text) {
+  if (options.strict) fail(code, "{} (strict mode; drop --strict to skip such messages)", text);
   ++counts.skipped;
   warn(kind, text);
 }
@@ -73,18 +73,18 @@ bool SensorStream::Impl::check_order(SensorRole role, TimeNs stamp, const std::s
   if (seen[i]) {
     const TimeNs prev = last_stamp[i];
     if (stamp == prev) {
-      data_problem("duplicate:" + topic, fmt::format("duplicated message on '{}' at {:.9f} s skipped", topic, to_seconds(stamp)));
+      data_problem(ErrorCode::kTimeOrder, "duplicate:" + topic, fmt::format("duplicated message on '{}' at {:.9f} s skipped", topic, to_seconds(stamp)));
       return false;
     }
     if (stamp < prev) {
-      data_problem("backwards:" + topic, fmt::format("time goes backwards on '{}' ({:.9f} s after {:.9f} s); message "
+      data_problem(ErrorCode::kTimeOrder, "backwards:" + topic, fmt::format("time goes backwards on '{}' ({:.9f} s after {:.9f} s); message "
                    "skipped (check the driver's stamps or the bag order)", topic, to_seconds(stamp), to_seconds(prev)));
       return false;
     }
     if (to_seconds(stamp - prev) > options.max_gap_s) {
       const std::string text = fmt::format("time jumps by {:.3f} s on '{}' at {:.9f} s (data missing?)",
                                            to_seconds(stamp - prev), topic, to_seconds(stamp));
-      if (options.strict) fail(ErrorCode::kBadData, "{} (strict mode; raise max_gap_s or drop --strict)", text);
+      if (options.strict) fail(ErrorCode::kTimeOrder, "{} (strict mode; raise max_gap_s or drop --strict)", text);
       warn("jump:" + topic, text);
     }
   }
@@ -119,7 +119,7 @@ bool SensorStream::Impl::decode(const BagMessage& m, SensorRole role, SensorMess
                                       to_seconds(scan.stamp)));
       }
       if (scan.points.empty()) {
-        data_problem("empty:" + m.connection->topic, fmt::format("empty LiDAR scan on '{}' at {:.9f} s skipped (no valid "
+        data_problem(ErrorCode::kEmptyScan, "empty:" + m.connection->topic, fmt::format("empty LiDAR scan on '{}' at {:.9f} s skipped (no valid "
                      "points)", m.connection->topic, to_seconds(scan.stamp)));
         return false;
       }
@@ -134,7 +134,7 @@ bool SensorStream::Impl::decode(const BagMessage& m, SensorRole role, SensorMess
       if (kind == MessageKind::kImage) decode_image(m.data, f);
       else decode_compressed_image(m.data, f);
       if (f.image.cols != sensors.camera.width || f.image.rows != sensors.camera.height) {
-        throw HardError(ErrorCode::kBadData,
+        throw HardError(ErrorCode::kImageSize,
                         fmt::format("image on '{}' at {:.9f} s is {}x{} but sensors.camera.width/height say {}x{}; fix "
                                     "the camera calibration or the camera topic", m.connection->topic,
                                     to_seconds(f.stamp), f.image.cols, f.image.rows, sensors.camera.width,
@@ -210,11 +210,12 @@ bool SensorStream::next(SensorMessage& out) {
     } catch (const HardError&) {
       throw;
     } catch (const Error& e) {
-      if (e.code() != ErrorCode::kBadData || s.options.strict) {
+      const bool skippable = e.code() == ErrorCode::kBadData || e.code() == ErrorCode::kNonFinite;
+      if (!skippable || s.options.strict) {
         fail(e.code(), "{} message on '{}' at {:.9f} s: {}", role_label(role->second), m.connection->topic,
              to_seconds(m.time), e.what());
       }
-      s.data_problem("malformed:" + m.connection->topic, fmt::format("bad {} message on '{}' at {:.9f} s skipped: {}",
+      s.data_problem(e.code(), "malformed:" + m.connection->topic, fmt::format("bad {} message on '{}' at {:.9f} s skipped: {}",
                      role_label(role->second), m.connection->topic, to_seconds(m.time), e.what()));
     }
   }

@@ -147,7 +147,7 @@ TEST(BadInput, PointCloudWithoutNeededFields) {
   const CloudLayout no_xyz{{{"range", PointDatatype::kFloat32, PointAttribute::kX},
                             {"intensity", PointDatatype::kFloat32, PointAttribute::kIntensity}}};
   SensorStream s({bag_with("f", {test::cloud_at(0)}, no_xyz)}, lio_sensors());
-  expect_error([&] { drain(s); }, ErrorCode::kUnsupported, "it has: range, intensity");
+  expect_error([&] { drain(s); }, ErrorCode::kMissingField, "it has: range, intensity");
 }
 
 TEST(BadInput, NanPointsAreDroppedAndCounted) {
@@ -160,13 +160,27 @@ TEST(BadInput, NanPointsAreDroppedAndCounted) {
   EXPECT_TRUE(has_warning(s, "NaN/Inf LiDAR points dropped (2 in the scan")) << all_warnings(s);
 }
 
+TEST(BadInput, NanImuSamplesAreSkipped) {
+  const auto bag = bag_with("ni", {test::cloud_at(0)}, ouster_layout(), [](BagWriter& w) {
+    ImuSample bad = test::imu_at(40);
+    bad.accel.x() = std::numeric_limits<double>::quiet_NaN();
+    w.write_imu("/imu", bad);
+    w.write_imu("/imu", test::imu_at(41));
+  });
+  SensorStream s({bag}, lio_sensors());
+  EXPECT_EQ(drain(s), 42U);
+  EXPECT_TRUE(has_warning(s, "NaN/Inf angular velocity or acceleration")) << all_warnings(s);
+  SensorStream strict({bag}, lio_sensors(), StreamOptions{0, 0, true, true});
+  expect_error([&] { drain(strict); }, ErrorCode::kNonFinite, "NaN/Inf");
+}
+
 TEST(BadInput, EmptyScansAreSkipped) {
   const auto bag = bag_with("e", {test::cloud_at(0), {}, test::cloud_at(2)});
   SensorStream s({bag}, lio_sensors());
   EXPECT_EQ(drain(s), 42U);
   EXPECT_TRUE(has_warning(s, "empty LiDAR scan on '/os_cloud_node/points'")) << all_warnings(s);
   SensorStream strict({bag}, lio_sensors(), StreamOptions{0, 0, true, true});
-  expect_error([&] { drain(strict); }, ErrorCode::kBadData, "empty LiDAR scan");
+  expect_error([&] { drain(strict); }, ErrorCode::kEmptyScan, "empty LiDAR scan");
 }
 
 TEST(BadInput, TimeBackwardsDuplicatesAndJumps) {
@@ -178,7 +192,7 @@ TEST(BadInput, TimeBackwardsDuplicatesAndJumps) {
   EXPECT_EQ(drain(s), 41U);
   EXPECT_TRUE(has_warning(s, "time goes backwards on '/imu'")) << all_warnings(s);
   SensorStream strict({back}, lio_sensors(), StreamOptions{0, 0, true, true});
-  expect_error([&] { drain(strict); }, ErrorCode::kBadData, "time goes backwards on '/imu'");
+  expect_error([&] { drain(strict); }, ErrorCode::kTimeOrder, "time goes backwards on '/imu'");
 
   const auto dup = bag_with("d", {test::cloud_at(0)}, ouster_layout(), [](BagWriter& w) {
     ImuSample again = test::imu_at(39);
@@ -187,6 +201,8 @@ TEST(BadInput, TimeBackwardsDuplicatesAndJumps) {
   SensorStream sd({dup}, lio_sensors());
   EXPECT_EQ(drain(sd), 41U);
   EXPECT_TRUE(has_warning(sd, "duplicated message on '/imu'")) << all_warnings(sd);
+  SensorStream sds({dup}, lio_sensors(), StreamOptions{0, 0, true, true});
+  expect_error([&] { drain(sds); }, ErrorCode::kTimeOrder, "duplicated message on '/imu'");
 
   const auto jump = bag_with("j", {test::cloud_at(0)}, ouster_layout(), [](BagWriter& w) {
     w.write_imu("/imu", test::imu_at(1000));  // 4.8 s later
@@ -195,7 +211,7 @@ TEST(BadInput, TimeBackwardsDuplicatesAndJumps) {
   EXPECT_EQ(drain(sj), 42U);
   EXPECT_TRUE(has_warning(sj, "time jumps by 4.805 s on '/imu'")) << all_warnings(sj);
   SensorStream sjs({jump}, lio_sensors(), StreamOptions{0, 0, true, true});
-  expect_error([&] { drain(sjs); }, ErrorCode::kBadData, "time jumps");
+  expect_error([&] { drain(sjs); }, ErrorCode::kTimeOrder, "time jumps");
 }
 
 TEST(BadInput, ImagesOfUnexpectedSizeOrEncoding) {
@@ -205,7 +221,7 @@ TEST(BadInput, ImagesOfUnexpectedSizeOrEncoding) {
   SensorConfig s = test::recording_sensors();
   s.camera.width = 64;
   SensorStream st({bag}, s);
-  expect_error([&] { drain(st); }, ErrorCode::kBadData, "is 40x30 but sensors.camera.width/height say 64x30");
+  expect_error([&] { drain(st); }, ErrorCode::kImageSize, "is 40x30 but sensors.camera.width/height say 64x30");
   const auto yuv = dir / "yuv.bag";
   {
     BagWriter w(yuv);

@@ -58,7 +58,7 @@ TEST(DecodeImu, RoundTripAndUnits) {
 TEST(DecodeImu, NanAndTruncationAreErrors) {
   ImuSample s{kStamp, {std::numeric_limits<double>::quiet_NaN(), 0, 0}, {0, 0, 9.8}};
   ImuSample out;
-  expect_error([&] { decode_imu(serialize_imu(kHeader, s), 1.0, out); }, ErrorCode::kBadData, "NaN/Inf");
+  expect_error([&] { decode_imu(serialize_imu(kHeader, s), 1.0, out); }, ErrorCode::kNonFinite, "NaN/Inf");
   Bytes b = serialize_imu(kHeader, ImuSample{});
   b.resize(b.size() - 1);
   expect_error([&] { decode_imu(b, 1.0, out); }, ErrorCode::kBadData, "truncated");
@@ -132,7 +132,7 @@ TEST(DecodePointCloud2, ConfiguredTimeFieldUnitAndReference) {
   expect_points_equal(pts, scan, true, 1);
   calib.time_field = "t";
   expect_error([&] { decode_pointcloud2(serialize_pointcloud2(kHeader, pts, layout), calib, scan, stats); },
-               ErrorCode::kUnsupported, "no per-point time field 't'");
+               ErrorCode::kMissingField, "no per-point time field 't'");
 }
 
 TEST(DecodePointCloud2, BigEndianCloud) {
@@ -166,7 +166,7 @@ TEST(DecodePointCloud2, MissingFieldsAndBadSizesAreErrors) {
   DecodeStats stats;
   const auto pts = sample_points();
   expect_error([&] { decode_pointcloud2(serialize_pointcloud2(kHeader, pts, no_z), {}, scan, stats); },
-               ErrorCode::kUnsupported, "it has: x, y, intensity");
+               ErrorCode::kMissingField, "it has: x, y, intensity");
   Bytes b = serialize_pointcloud2(kHeader, pts, ouster_layout());
   b.resize(b.size() - 100);
   expect_error([&] { decode_pointcloud2(b, {}, scan, stats); }, ErrorCode::kBadData, "malformed");

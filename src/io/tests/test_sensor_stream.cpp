@@ -61,7 +61,7 @@ TEST_P(StreamCompression, DecodesEveryValueInOrder) {
     EXPECT_EQ(c.camera[static_cast<std::size_t>(k)].stamp, kT0 + k * 50'000'000LL + 2'000'000);
     EXPECT_EQ(c.camera[static_cast<std::size_t>(k)].image.at<std::uint8_t>(3, 4), 10 + k);
   }
-  EXPECT_TRUE(stream.warnings().empty());
+  EXPECT_TRUE(stream.warnings().empty()) << (stream.warnings().empty() ? "" : stream.warnings().front());
 }
 
 INSTANTIATE_TEST_SUITE_P(Modes, StreamCompression,

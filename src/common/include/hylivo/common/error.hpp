@@ -21,6 +21,11 @@ enum class ErrorCode : int {
   kModelMissing = 9,     ///< model weights missing or unreadable
   kDiverged = 10,        ///< the estimator diverged and stopped
   kIo = 11,              ///< cannot write output
+  kTimeOrder = 12,       ///< input time stamps going backwards, jumping or duplicated
+  kEmptyScan = 13,       ///< a LiDAR scan without any valid point
+  kImageSize = 14,       ///< an image whose size differs from the camera calibration
+  kMissingField = 15,    ///< a PointCloud2 without the fields hylivo needs (x, y, z, time)
+  kNonFinite = 16,       ///< NaN/Inf sensor values
   kInternal = 70,        ///< a bug: please report
 };
 
