@@ -6,3 +6,11 @@ hylivo_library(bench
 
 hylivo_test(bench SOURCES tests/test_plan.cpp tests/test_runner.cpp tests/test_report.cpp
   DEPS hylivo::bench TIMEOUT 120)
+
+if(HYLIVO_BUILD_TESTS)
+  add_test(NAME bench.cli_report_no_runs COMMAND hylivo report ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  add_test(NAME bench.cli_bad_plan COMMAND hylivo bench --plan ${CMAKE_CURRENT_SOURCE_DIR}/no_such_plan.yaml
+           --out ${CMAKE_CURRENT_BINARY_DIR}/bad_plan)
+  set_tests_properties(bench.cli_report_no_runs PROPERTIES PASS_REGULAR_EXPRESSION "hylivo report: error: .*no run folders")
+  set_tests_properties(bench.cli_bad_plan PROPERTIES PASS_REGULAR_EXPRESSION "hylivo bench: error: plan file .* not found")
+endif()

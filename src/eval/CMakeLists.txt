@@ -5,3 +5,18 @@ hylivo_library(eval
 
 hylivo_test(eval SOURCES tests/test_metrics.cpp tests/test_umeyama.cpp tests/test_resource_sampler.cpp
   DEPS hylivo::eval TIMEOUT 60)
+
+# CLI smoke tests on hand-computed data (tests/data/README.md).
+if(HYLIVO_BUILD_TESTS)
+  set(eval_data ${CMAKE_CURRENT_SOURCE_DIR}/tests/data)
+  add_test(NAME eval.cli_ape_hand_computed
+    COMMAND hylivo eval --gt ${eval_data}/ape_gt.tum --est ${eval_data}/ape_est.tum
+            --json ${CMAKE_CURRENT_BINARY_DIR}/eval_cli.json)
+  set_tests_properties(eval.cli_ape_hand_computed PROPERTIES
+    PASS_REGULAR_EXPRESSION "m +0\\.1000 +0\\.1000 +0\\.1000 +0\\.0000 +0\\.1000 +0\\.1000 +80")
+  add_test(NAME eval.cli_missing_file COMMAND hylivo eval --gt ${eval_data}/no_such.tum --est ${eval_data}/ape_est.tum)
+  add_test(NAME eval.cli_bad_alignment
+    COMMAND hylivo eval --gt ${eval_data}/ape_gt.tum --est ${eval_data}/ape_est.tum --align se4)
+  set_tests_properties(eval.cli_missing_file PROPERTIES PASS_REGULAR_EXPRESSION "hylivo eval: error: .*not found")
+  set_tests_properties(eval.cli_bad_alignment PROPERTIES PASS_REGULAR_EXPRESSION "unknown alignment 'se4'")
+endif()

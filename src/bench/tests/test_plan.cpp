@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <filesystem>
+
 #include <hylivo/bench/plan.hpp>
 #include <hylivo/common/error.hpp>
 
@@ -64,6 +66,19 @@ TEST(Plan, DefaultPlanIsFourScenariosTimesEveryConfiguration) {
   const Plan round = parse_plan(plan_to_yaml(p));  // the YAML written into a bench folder reads back
   EXPECT_EQ(round.sequences.size(), 4U);
   EXPECT_EQ(round.configurations, p.configurations);
+}
+
+TEST(Plan, ShippedPlansAreValid) {
+  const std::filesystem::path dir = std::filesystem::path(HYLIVO_SOURCE_DIR) / "config/bench";
+  const Plan def = load_plan(dir / "default.yaml");
+  const auto a = expand(def);
+  const auto b = expand(default_plan());
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t i = 0; i < a.size(); ++i) EXPECT_EQ(a[i].spec.scenario, b[i].spec.scenario);
+  EXPECT_EQ(def.configurations, default_plan().configurations);
+  const Plan robust = load_plan(dir / "robustness.yaml");
+  EXPECT_EQ(expand(robust).size(), 13U);
+  EXPECT_EQ(expand(robust)[1].spec.set.back(), "illumination.switches=0.25");
 }
 
 }  // namespace
