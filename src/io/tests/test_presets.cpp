@@ -1,5 +1,7 @@
 // Every preset in config/ loads with the pipeline's config reader (a renamed
 // key breaks this test) and carries the dataset facts of ../shared/DATASETS.md.
+#include <filesystem>
+
 #include <gtest/gtest.h>
 
 #include <hylivo/pipeline/config.hpp>
