@@ -26,3 +26,17 @@ hylivo_test(sim_truth
   SOURCES tests/test_sim_truth.cpp
   DEPS hylivo::sim yaml-cpp
   TIMEOUT 240)
+
+hylivo_benchmark(sim SOURCES bench/bench_sim.cpp DEPS hylivo::sim)
+
+# The command end to end (the hylivo target is defined in apps/hylivo).
+if(HYLIVO_BUILD_TESTS)
+  add_test(NAME sim.cli_steady
+    COMMAND hylivo sim --scenario steady --duration 2.5 --seed 2 --set camera.width=128 --set camera.height=96
+            --set camera.cx=63.5 --set camera.cy=47.5 --set camera.fx=80 --set camera.fy=80
+            --out ${CMAKE_CURRENT_BINARY_DIR}/sim_test_out/cli_steady)
+  add_test(NAME sim.cli_bad_key
+    COMMAND hylivo sim --scenario steady --set camera.exposure=1 --out ${CMAKE_CURRENT_BINARY_DIR}/sim_test_out/bad)
+  set_tests_properties(sim.cli_bad_key PROPERTIES WILL_FAIL TRUE)
+  set_tests_properties(sim.cli_steady sim.cli_bad_key PROPERTIES TIMEOUT 120 LABELS unit)
+endif()
