@@ -6,9 +6,12 @@ hylivo_library(lio
 
 # Synthetic box-room world for tests and benchmarks (no dependency on src/sim).
 hylivo_library(lio_testing
-  SOURCES testing/synthetic_world.cpp
+  SOURCES testing/synthetic_world.cpp testing/lio_driver.cpp
   PUBLIC_DEPS hylivo::lio)
 target_include_directories(hylivo_lio_testing PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/testing/include)
 
 hylivo_test(lio_manifold SOURCES tests/test_manifold.cpp tests/test_iterated_update.cpp DEPS hylivo::lio)
 hylivo_test(lio_models SOURCES tests/test_lio_models.cpp DEPS hylivo::lio hylivo::lio_testing)
+hylivo_test(lio_consistency SOURCES tests/test_lio_consistency.cpp DEPS hylivo::lio hylivo::lio_testing TIMEOUT 120)
+
+hylivo_benchmark(lio SOURCES bench/bench_lio.cpp DEPS hylivo::lio hylivo::lio_testing TBB::tbb)

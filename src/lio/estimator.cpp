@@ -77,9 +77,10 @@ void LioEstimator::add_imu(const ImuSample& sample) {
   init_.add(sample);
   last_imu_ = sample;
   if (!init_.ready()) return;
-  x_ = init_.initial_state(sample.stamp);
+  const ImuNoise noise = ImuNoise::from(sensors_.imu, config_.exposure_noise);
+  x_ = init_.initial_state(sample.stamp, noise);
   x_.inv_exposure = 1.0;
-  propagator_ = ImuPropagator(ImuNoise::from(sensors_.imu, config_.exposure_noise), init_.accel_scale());
+  propagator_ = ImuPropagator(noise, init_.accel_scale());
   initialized_ = true;
 }
 

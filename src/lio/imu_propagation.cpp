@@ -1,5 +1,6 @@
 #include <hylivo/lio/imu_propagation.hpp>
 
+#include <algorithm>
 #include <cmath>
 
 #include <Eigen/Geometry>
@@ -47,6 +48,8 @@ StateMatrix propagation_noise(const State& /*x*/, const ImuNoise& n, double dt) 
 }
 
 void StaticInitializer::add(const ImuSample& s) {
+  if (count_ == 0) first_ = s.stamp;
+  last_ = s.stamp;
   ++count_;
   sum_acc_ += s.accel;
   sum_gyro_ += s.gyro;
@@ -66,7 +69,7 @@ double StaticInitializer::accel_spread() const {
   return std::sqrt(std::max(0.0, sum_acc_norm2_ / count_ - mean * mean));
 }
 
-State StaticInitializer::initial_state(TimeNs stamp) const {
+State StaticInitializer::initial_state(TimeNs stamp, const ImuNoise& noise) const {
   State x;
   x.stamp = stamp;
   const Eigen::Vector3d mean_acc = sum_acc_ / std::max(count_, 1) * accel_scale();
@@ -75,14 +78,20 @@ State StaticInitializer::initial_state(TimeNs stamp) const {
       Eigen::Quaterniond::FromTwoVectors(mean_acc.normalized(), Eigen::Vector3d::UnitZ()).toRotationMatrix();
   x.g_world = Eigen::Vector3d(0.0, 0.0, -mean_acc.norm());
   x.bg = sum_gyro_ / std::max(count_, 1);
+  // The gyro bias is a mean of white noise over the window (σ²/T); the
+  // accelerometer bias and gravity are not separable at rest: gravity keeps
+  // the measured direction and magnitude (a small variance, it fixes the
+  // frame together with the rotation) and the bias starts near zero (FAST-LIO's values).
+  const double window_s = std::max(to_seconds(last_ - first_), 0.005);
+  const double var_bg = std::clamp(noise.gyro * noise.gyro / window_s, 1e-8, 1e-4);
   x.P = StateMatrix::Zero();
-  x.P.block<3, 3>(kRot, kRot).diagonal().setConstant(1e-6);
+  x.P.block<3, 3>(kRot, kRot).diagonal().setConstant(1e-8);
   x.P.block<3, 3>(kPos, kPos).diagonal().setConstant(1e-8);
   x.P(kExp, kExp) = 1e-4;
   x.P.block<3, 3>(kVel, kVel).diagonal().setConstant(1e-4);
-  x.P.block<3, 3>(kBg, kBg).diagonal().setConstant(1e-6);
-  x.P.block<3, 3>(kBa, kBa).diagonal().setConstant(1e-4);
-  x.P.block<3, 3>(kGrav, kGrav).diagonal().setConstant(1e-6);
+  x.P.block<3, 3>(kBg, kBg).diagonal().setConstant(var_bg);
+  x.P.block<3, 3>(kBa, kBa).diagonal().setConstant(1e-3);
+  x.P.block<3, 3>(kGrav, kGrav).diagonal().setConstant(1e-5);
   return x;
 }
 

@@ -63,7 +63,7 @@ TEST(Propagation, StaticInitialisationLevelsAndEstimatesBias) {
   }
   ASSERT_TRUE(init.ready());
   EXPECT_NEAR(init.accel_scale(), 1.0 / 1.02, 1e-9);
-  const State x = init.initial_state(0);
+  const State x = init.initial_state(0, ImuNoise{});
   EXPECT_LT((x.bg - Eigen::Vector3d(0.01, -0.02, 0.005)).norm(), 1e-12);
   const Eigen::Vector3d up = x.R_world_imu * (R_true.transpose() * Eigen::Vector3d::UnitZ());
   EXPECT_LT((up - Eigen::Vector3d::UnitZ()).norm(), 1e-9);

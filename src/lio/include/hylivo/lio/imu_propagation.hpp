@@ -47,8 +47,10 @@ class StaticInitializer {
   void add(const ImuSample& s);
   [[nodiscard]] bool ready() const { return count_ >= needed_; }
   /// State with gravity along −z of the world (R_world_imu levels the IMU,
-  /// zero yaw), gyro bias = mean rate, and the initial covariance.
-  [[nodiscard]] State initial_state(TimeNs stamp) const;
+  /// zero yaw), gyro bias = mean rate, and the initial covariance: the bias
+  /// and gravity uncertainties are those of means of white noise over the
+  /// window (σ²/T), the rotation only fixes the world frame (small).
+  [[nodiscard]] State initial_state(TimeNs stamp, const ImuNoise& noise) const;
   /// Multiplies raw accelerometer readings: g / |mean| for sensors that
   /// report in g, else 1.
   [[nodiscard]] double accel_scale() const;
@@ -59,6 +61,8 @@ class StaticInitializer {
   int needed_;
   AccelUnit unit_;
   int count_ = 0;
+  TimeNs first_ = 0;
+  TimeNs last_ = 0;
   Eigen::Vector3d sum_acc_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d sum_gyro_ = Eigen::Vector3d::Zero();
   double sum_acc_norm_ = 0.0;
