@@ -1,40 +1,22 @@
 # The hylivo command. Each subcommand lives in its own cmd_*.cpp and registers
-# itself (command.hpp); add the file and the module it needs below.
-add_executable(hylivo main.cpp)
-target_link_libraries(hylivo PRIVATE CLI11::CLI11 fmt::fmt hylivo::common)
+# itself with the registry in command.hpp.
+add_executable(hylivo
+  main.cpp
+  cmd_demo.cpp
+  cmd_run.cpp
+  cmd_info.cpp
+  cmd_sim.cpp
+  cmd_eval.cpp
+  cmd_models.cpp
+  cmd_match.cpp
+  cmd_bench.cpp
+  cmd_report.cpp)
+target_link_libraries(hylivo PRIVATE
+  CLI11::CLI11 fmt::fmt
+  hylivo::common hylivo::config hylivo::io hylivo::pipeline hylivo::sim hylivo::eval
+  hylivo::features hylivo::glue hylivo::bench)
 hylivo_warnings(hylivo)
 target_compile_definitions(hylivo PRIVATE HYLIVO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-
-# Subcommands whose modules exist are compiled in.
-set(HYLIVO_COMMANDS
-  # file           : targets it needs
-  "cmd_info.cpp:hylivo::io"
-  "cmd_run.cpp:hylivo::pipeline"
-  "cmd_models.cpp:hylivo::features"
-  "cmd_match.cpp:hylivo::features"
-  "cmd_sim.cpp:hylivo::sim"
-  "cmd_eval.cpp:hylivo::eval"
-  "cmd_bench.cpp:hylivo::bench"
-  "cmd_report.cpp:hylivo::bench"
-  "cmd_demo.cpp:hylivo::bench")
-foreach(entry IN LISTS HYLIVO_COMMANDS)
-  # Split at the first ':' only (target names contain '::').
-  string(FIND "${entry}" ":" colon)
-  string(SUBSTRING "${entry}" 0 ${colon} file)
-  math(EXPR after "${colon} + 1")
-  string(SUBSTRING "${entry}" ${after} -1 deps)
-  string(REPLACE "," ";" deps "${deps}")
-  set(ok TRUE)
-  foreach(dep IN LISTS deps)
-    if(NOT TARGET ${dep})
-      set(ok FALSE)
-    endif()
-  endforeach()
-  if(ok AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${file})
-    target_sources(hylivo PRIVATE ${file})
-    target_link_libraries(hylivo PRIVATE ${deps})
-  endif()
-endforeach()
 
 if(HYLIVO_BUILD_TESTS)
   add_test(NAME cli.help COMMAND hylivo --help)
