@@ -1,5 +1,6 @@
 // hylivo info BAG...: topics, message types, md5s, counts, rates and time span
 // of ROS1 bags (like `rosbag info`); several bags also get a combined total.
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -25,7 +26,7 @@ nlohmann::json to_json(const io::BagInfo& b) {
                       {"type", t.datatype},
                       {"md5", t.md5},
                       {"count", t.count},
-                      {"rate_hz", t.rate_hz()},
+                      {"rate_hz", std::round(t.rate_hz() * 1e6) / 1e6},  // 1 µHz resolution: no 199.99999999999997
                       {"first_s", to_seconds(t.first)},
                       {"last_s", to_seconds(t.last)}});
   }

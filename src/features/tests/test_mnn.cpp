@@ -123,7 +123,9 @@ TEST(Mnn, NoAllocationInTheSteadyState) {
   const Features a = random_unit(1000, 64, 4);
   const Features b = random_unit(900, 64, 5);
   const Features small = random_unit(100, 64, 6);
-  MnnMatcher matcher(MnnConfig{}, 2);
+  // One stripe: the matcher's own buffers are reused. (With several stripes the
+  // work is handed to cv::parallel_for_, whose thread pool may allocate per call.)
+  MnnMatcher matcher(MnnConfig{}, 1);
   std::vector<Match> out;
   matcher.match(a, b, out);
   const long before = g_allocations.load();
