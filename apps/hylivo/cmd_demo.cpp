@@ -44,7 +44,7 @@ void run_demo(const DemoArgs& a) {
 void setup_demo(CLI::App& sub) {
   auto args = std::make_shared<DemoArgs>();
   sub.add_option("--out", args->out, "output folder")->capture_default_str();
-  sub.add_option("--duration", args->duration_s, "simulated duration in seconds (0: the demo default)");
+  sub.add_option("--duration", args->duration_s, "simulated duration in seconds (0: the demo default, 20 s)");
   sub.add_flag("--force", args->force, "rerun finished runs too");
   sub.callback([args] { run_demo(*args); });
 }

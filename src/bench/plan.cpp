@@ -114,6 +114,9 @@ Plan demo_plan() {
   SequenceSpec s;
   s.name = "steady";
   s.scenario = "steady";
+  // 20 s keeps the demo at about a quarter of an hour on 2 cores: xfeat_lg
+  // (LighterGlue on up to 4096 keypoints) dominates; `hylivo demo --duration` changes it.
+  s.duration_s = 20.0;
   plan.sequences.push_back(s);
   return plan;
 }
