@@ -1,19 +1,11 @@
 #include "frontends.hpp"
 
 #include <hylivo/common/error.hpp>
+#include <hylivo/config/fields.hpp>
 #include <hylivo/hybrid/hybrid_updater.hpp>
 #include <hylivo/vio/sparse_direct.hpp>
 
 namespace hylivo::pipeline {
-
-namespace {
-const char* frontend_name(Frontend f) {
-  for (const auto& [value, name] : enum_names(Frontend{})) {
-    if (value == f) return name;
-  }
-  return "?";
-}
-}  // namespace
 
 std::unique_ptr<lio::VisualUpdater> make_visual_updater(const Config& config) {
   switch (config.frontend) {
@@ -26,11 +18,11 @@ std::unique_ptr<lio::VisualUpdater> make_visual_updater(const Config& config) {
     case Frontend::kSpLg:
     case Frontend::kXfeatMnn:
     case Frontend::kXfeatLg:
-      return hybrid::make_hybrid_updater(frontend_name(config.frontend), config.sensors, config.vio,
+      return hybrid::make_hybrid_updater(config::enum_name(config.frontend), config.sensors, config.vio,
                                          config.features, config.hybrid);
   }
   fail(ErrorCode::kConfig, "frontend '{}' is not built yet in this hylivo; use 'frontend: lio' (LiDAR-inertial only)",
-       frontend_name(config.frontend));
+       config::enum_name(config.frontend));
 }
 
 }  // namespace hylivo::pipeline
