@@ -3,6 +3,8 @@
 #include <cmath>
 
 #include <Eigen/Eigenvalues>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 
 #include <hylivo/common/error.hpp>
 #include <hylivo/common/timer.hpp>
@@ -34,12 +36,26 @@ void check_config(const LioConfig& c) {
   if (c.init_imu_samples < 1) {
     fail(ErrorCode::kConfig, "lio.init_imu_samples must be >= 1 (got {})", c.init_imu_samples);
   }
+  if (!(c.gate_min_sigma_m >= 0.0)) {
+    fail(ErrorCode::kConfig, "lio.gate_min_sigma_m must be >= 0 (got {})", c.gate_min_sigma_m);
+  }
   if (c.max_layer < 0 || c.max_layer > 4) fail(ErrorCode::kConfig, "lio.max_layer must be in 0..4 (got {})", c.max_layer);
 }
 
 bool finite_state(const State& x) {
   return x.R_world_imu.allFinite() && x.p_world_imu.allFinite() && x.v_world.allFinite() && x.bg.allFinite() &&
          x.ba.allFinite() && x.g_world.allFinite() && std::isfinite(x.inv_exposure) && x.P.allFinite();
+}
+}  // namespace
+
+namespace {
+/// f(i) for i in [0, n) on TBB; every element is independent, so the result
+/// does not depend on the schedule.
+template <class F>
+void parallel_for_each(std::size_t n, const F& f) {
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1024), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t i = r.begin(); i != r.end(); ++i) f(i);
+  });
 }
 }  // namespace
 
@@ -65,6 +81,7 @@ LioEstimator::LioEstimator(const LioConfig& config, const SensorConfig& sensors)
       propagator_(ImuNoise::from(sensors.imu, config.exposure_noise), 1.0),
       map_(map_options(config)) {
   check_config(config);
+  measurement_.set_gate_min_sigma(config.gate_min_sigma_m);
 }
 
 LioEstimator::~LioEstimator() = default;
@@ -105,11 +122,11 @@ void LioEstimator::prepare_points(const std::vector<RawPoint>& points, FrameStat
   const double bearing = sensors_.lidar.bearing_noise_deg * kDegToRad;
   body_.resize(down_lidar_.size());
   body_cov_.resize(down_lidar_.size());
-  for (std::size_t i = 0; i < down_lidar_.size(); ++i) {
+  parallel_for_each(down_lidar_.size(), [&](std::size_t i) {
     body_[i] = T_imu_lidar_ * down_lidar_[i];
     body_cov_[i] = T_imu_lidar_.R * point_covariance(down_lidar_[i], sensors_.lidar.range_noise, bearing) *
                    T_imu_lidar_.R.transpose();
-  }
+  });
   stats.set(Column::kLioDownsampleMs, sw.lap_ms());
   stats.set(Column::kLioPointsRaw, static_cast<double>(points.size()));
   stats.set(Column::kLioPointsDown, static_cast<double>(body_.size()));
@@ -175,11 +192,11 @@ void LioEstimator::update_map(FrameStats& stats) {
   const Eigen::Matrix3d P_rot = x_.P.block<3, 3>(kRot, kRot);
   const Eigen::Matrix3d P_pos = x_.P.block<3, 3>(kPos, kPos);
   world_with_cov_.resize(body_.size());
-  for (std::size_t i = 0; i < body_.size(); ++i) {
+  parallel_for_each(body_.size(), [&](std::size_t i) {
     const Eigen::Matrix3d A = -R * hat(body_[i]);
     world_with_cov_[i].p = R * body_[i] + x_.p_world_imu;
     world_with_cov_[i].cov = R * body_cov_[i] * R.transpose() + A * P_rot * A.transpose() + P_pos;
-  }
+  });
   map_.insert(world_with_cov_);
   if (config_.local_map && (x_.p_world_imu - map_center_).norm() > config_.local_map_recenter_m) {
     map_center_ = x_.p_world_imu;

@@ -30,6 +30,7 @@ void LidarMeasurement::set_scan(const std::vector<Eigen::Vector3d>& points_body,
   world_.resize(points_body.size());
   normals_.resize(points_body.size());
   matched_.assign(points_body.size(), 0);
+  cache_.assign(points_body.size(), VoxelMap::MatchCache{});
   std::fill(normals_.begin(), normals_.end(), Eigen::Vector3d::Zero());
   chunks_.resize((points_body.size() + kChunkSize - 1) / kChunkSize);
 }
@@ -46,10 +47,11 @@ void LidarMeasurement::evaluate_point(const State& x, const VoxelMap& map, doubl
   // Gate with the pose uncertainty included; weight without it (it is the state).
   const Eigen::Matrix3d cov_meas = R * cb * R.transpose();
   const Eigen::Matrix3d A = -R * hat(pb);
-  const Eigen::Matrix3d cov_gate = cov_meas + A * x.P.block<3, 3>(kRot, kRot) * A.transpose() +
-                                   x.P.block<3, 3>(kPos, kPos);
+  Eigen::Matrix3d cov_gate = cov_meas + A * x.P.block<3, 3>(kRot, kRot) * A.transpose() +
+                             x.P.block<3, 3>(kPos, kPos);
+  cov_gate.diagonal().array() += gate_floor_var_;
   PlaneMatch m;
-  if (!map.match(pw, cov_gate, sigma_num, m)) return;
+  if (!map.match(pw, cov_gate, sigma_num, m, cache_[i])) return;
   const PlaneResidual pr = plane_residual(*m.plane, pw, cov_meas);
   if (!(pr.variance > 0.0)) return;
   const PointResidual res = point_to_plane(x, pb, *m.plane);

@@ -1,10 +1,18 @@
 #include <hylivo/lio/plane.hpp>
 
+#include <array>
 #include <cmath>
 
 #include <Eigen/Eigenvalues>
 
 namespace hylivo::lio {
+
+void Plane::set_covariance(const Matrix6d& c) {
+  cov = c;
+  cov_nn = c.topLeftCorner<3, 3>();
+  cov_nq_n = c.topRightCorner<3, 3>() * normal;
+  n_cov_qq_n = normal.dot(c.bottomRightCorner<3, 3>() * normal);
+}
 
 Plane fit_plane(const std::vector<PointWithCov>& points, double planarity_threshold) {
   Plane plane;
@@ -27,24 +35,35 @@ Plane fit_plane(const std::vector<PointWithCov>& points, double planarity_thresh
   plane.radius = std::sqrt(std::max(0.0, lambda(2)));
   plane.valid = lambda(0) < planarity_threshold;
   if (!plane.valid) return plane;
-  plane.cov.setZero();
-  Eigen::Matrix<double, 6, 3> J;
-  Eigen::Matrix3d F;
-  for (const PointWithCov& pc : points) {
-    F.row(0).setZero();
-    for (int m = 1; m < 3; ++m) {
-      const double gap = lambda(0) - lambda(m);
-      if (std::abs(gap) < 1e-12) {
-        F.row(m).setZero();
-        continue;
-      }
-      F.row(m) = (pc.p - plane.center).transpose() *
-                 (U.col(m) * U.col(0).transpose() + U.col(0) * U.col(m).transpose()) / (n * gap);
-    }
-    J.topRows<3>() = U * F;
-    J.bottomRows<3>() = Eigen::Matrix3d::Identity() / n;
-    plane.cov += J * pc.cov * J.transpose();
+  // With J_i = [U F_i; I/N] the covariance Σ J_i Σ_i J_iᵀ has the blocks
+  //   Σ_nn = U (Σ F_i Σ_i F_iᵀ) Uᵀ,  Σ_nq = U (Σ F_i Σ_i) / N,  Σ_qq = (Σ Σ_i) / N²,
+  // accumulated here without forming the 6×3 J_i (row 0 of F_i is zero).
+  Eigen::Matrix3d sum_fsf = Eigen::Matrix3d::Zero();
+  Eigen::Matrix3d sum_fs = Eigen::Matrix3d::Zero();
+  Eigen::Matrix3d sum_s = Eigen::Matrix3d::Zero();
+  std::array<double, 2> inv_gap{};  // 1 / (N (λ_0 − λ_m)) for m = 1, 2; 0 for a degenerate gap
+  for (int m = 1; m < 3; ++m) {
+    const double gap = lambda(0) - lambda(m);
+    inv_gap[static_cast<std::size_t>(m - 1)] = std::abs(gap) < 1e-12 ? 0.0 : 1.0 / (n * gap);
   }
+  const Eigen::Matrix3d Q1 = U.col(1) * U.col(0).transpose() + U.col(0) * U.col(1).transpose();
+  const Eigen::Matrix3d Q2 = U.col(2) * U.col(0).transpose() + U.col(0) * U.col(2).transpose();
+  for (const PointWithCov& pc : points) {
+    const Eigen::Vector3d d = pc.p - plane.center;
+    Eigen::Matrix<double, 2, 3> F;
+    F.row(0) = inv_gap[0] * (d.transpose() * Q1);
+    F.row(1) = inv_gap[1] * (d.transpose() * Q2);
+    const Eigen::Matrix<double, 2, 3> FS = F * pc.cov;
+    sum_fsf.bottomRightCorner<2, 2>().noalias() += FS * F.transpose();
+    sum_fs.bottomRows<2>() += FS;
+    sum_s += pc.cov;
+  }
+  Matrix6d cov;
+  cov.topLeftCorner<3, 3>() = U * sum_fsf * U.transpose();
+  cov.topRightCorner<3, 3>() = U * sum_fs / n;
+  cov.bottomLeftCorner<3, 3>() = cov.topRightCorner<3, 3>().transpose();
+  cov.bottomRightCorner<3, 3>() = sum_s / (n * n);
+  plane.set_covariance(cov);
   return plane;
 }
 
@@ -52,10 +71,8 @@ PlaneResidual plane_residual(const Plane& plane, const Eigen::Vector3d& p, const
   PlaneResidual r;
   const Eigen::Vector3d d = p - plane.center;
   r.distance = plane.normal.dot(d);
-  Eigen::Matrix<double, 1, 6> J;
-  J.head<3>() = d.transpose();
-  J.tail<3>() = -plane.normal.transpose();
-  r.variance = (J * plane.cov * J.transpose())(0, 0) + plane.normal.dot(cov_p * plane.normal);
+  r.variance = d.dot(plane.cov_nn * d) - 2.0 * d.dot(plane.cov_nq_n) + plane.n_cov_qq_n +
+               plane.normal.dot(cov_p * plane.normal);
   return r;
 }
 

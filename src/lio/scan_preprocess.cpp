@@ -59,17 +59,25 @@ void VoxelDownsampler::run(const std::vector<Eigen::Vector3d>& in, double leaf_m
     out = in;
     return;
   }
-  index_.clear();
   cells_.clear();
-  index_.reserve(in.size());
+  std::size_t capacity = 1024;
+  while (capacity < 2 * in.size()) capacity *= 2;
+  if (table_.size() < capacity) table_.resize(capacity);
+  const std::size_t mask = table_.size() - 1;
+  for (Slot& s : table_) s.cell = -1;
   const double inv = 1.0 / leaf_m;
   for (const Eigen::Vector3d& p : in) {
-    const auto [it, inserted] = index_.try_emplace(leaf_key(p, inv), static_cast<int>(cells_.size()));
-    if (inserted) {
+    const std::int64_t key = leaf_key(p, inv);
+    // Fibonacci hashing spreads neighbouring leaves over the table.
+    std::size_t h = static_cast<std::size_t>(static_cast<std::uint64_t>(key) * 0x9E3779B97F4A7C15ULL >> 20) & mask;
+    while (table_[h].cell >= 0 && table_[h].key != key) h = (h + 1) & mask;
+    if (table_[h].cell < 0) {
+      table_[h] = {key, static_cast<int>(cells_.size())};
       cells_.push_back({p, 1});
     } else {
-      cells_[static_cast<std::size_t>(it->second)].sum += p;
-      ++cells_[static_cast<std::size_t>(it->second)].count;
+      Cell& c = cells_[static_cast<std::size_t>(table_[h].cell)];
+      c.sum += p;
+      ++c.count;
     }
   }
   out.reserve(cells_.size());

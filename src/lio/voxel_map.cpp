@@ -2,6 +2,9 @@
 
 #include <cmath>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 namespace hylivo::lio {
 
 struct VoxelMap::Node {
@@ -15,6 +18,8 @@ struct VoxelMap::Node {
   bool initialized = false;
   bool frozen = false;
   bool split = false;
+  std::uint64_t batch = 0;  ///< scratch of VoxelMap::insert(vector): epoch of the last batch
+  int batch_group = 0;      ///< ... and this root's group in it
   std::array<std::unique_ptr<Node>, 8> children;
 };
 
@@ -105,6 +110,67 @@ void match_in(const Node& n, const Eigen::Vector3d& p, const Eigen::Matrix3d& co
 
 }  // namespace
 
+VoxelMap::RootTable::RootTable() : slots_(1024) {}
+VoxelMap::RootTable::~RootTable() = default;
+VoxelMap::RootTable::RootTable(RootTable&&) noexcept = default;
+VoxelMap::RootTable& VoxelMap::RootTable::operator=(RootTable&&) noexcept = default;
+
+VoxelMap::Node* VoxelMap::RootTable::find(const VoxelKey& key) const {
+  const std::size_t mask = slots_.size() - 1;
+  for (std::size_t i = home(key);; i = (i + 1) & mask) {
+    const Entry& e = slots_[i];
+    if (!e.node) return nullptr;
+    if (e.key == key) return e.node.get();
+  }
+}
+
+std::unique_ptr<VoxelMap::Node>& VoxelMap::RootTable::operator[](const VoxelKey& key) {
+  if (2 * (size_ + 1) > slots_.size()) grow();  // load factor ≤ 1/2
+  const std::size_t mask = slots_.size() - 1;
+  std::size_t i = home(key);
+  for (; slots_[i].node; i = (i + 1) & mask) {
+    if (slots_[i].key == key) return slots_[i].node;
+  }
+  // New entry: the caller fills the node; an empty slot here would end probes
+  // early, so it is created now.
+  slots_[i].key = key;
+  slots_[i].node = std::make_unique<Node>();
+  ++size_;
+  return slots_[i].node;
+}
+
+void VoxelMap::RootTable::grow() {
+  std::vector<Entry> old(slots_.size() * 2);
+  old.swap(slots_);
+  const std::size_t mask = slots_.size() - 1;
+  for (Entry& e : old) {
+    if (!e.node) continue;
+    std::size_t i = home(e.key);
+    while (slots_[i].node) i = (i + 1) & mask;
+    slots_[i] = std::move(e);
+  }
+}
+
+template <class F>
+std::size_t VoxelMap::RootTable::retain(F keep) {
+  std::vector<Entry> old(slots_.size());
+  old.swap(slots_);
+  const std::size_t mask = slots_.size() - 1;
+  std::size_t removed = 0;
+  for (Entry& e : old) {
+    if (!e.node) continue;
+    if (!keep(*e.node)) {
+      ++removed;
+      continue;
+    }
+    std::size_t i = home(e.key);
+    while (slots_[i].node) i = (i + 1) & mask;
+    slots_[i] = std::move(e);
+  }
+  size_ -= removed;
+  return removed;
+}
+
 VoxelMap::VoxelMap(const VoxelMapOptions& options) : options_(options) {}
 VoxelMap::~VoxelMap() = default;
 
@@ -114,30 +180,79 @@ VoxelKey VoxelMap::key_of(const Eigen::Vector3d& p) const {
           static_cast<std::int64_t>(std::floor(p.z() * inv))};
 }
 
-void VoxelMap::insert(const PointWithCov& pc) {
-  const VoxelKey key = key_of(pc.p);
+VoxelMap::Node& VoxelMap::root_for_insert(const VoxelKey& key) {
   auto& slot = roots_[key];
-  if (!slot) {
-    slot = std::make_unique<Node>();
+  if (slot->half == 0.0) {  // new root
     slot->half = 0.5 * options_.voxel_size;
     slot->center = (Eigen::Vector3d(static_cast<double>(key.x), static_cast<double>(key.y),
                                     static_cast<double>(key.z)) +
                     Eigen::Vector3d::Constant(0.5)) *
                    options_.voxel_size;
   }
-  insert_into(*slot, pc, options_);
+  return *slot;
+}
+
+void VoxelMap::insert(const PointWithCov& pc) {
+  ++epoch_;
+  insert_into(root_for_insert(key_of(pc.p)), pc, options_);
 }
 
 void VoxelMap::insert(const std::vector<PointWithCov>& points) {
-  for (const PointWithCov& pc : points) insert(pc);
+  ++epoch_;
+  // Group the points by root voxel (groups numbered in order of first
+  // appearance, points in scan order within a group), then fill the roots in
+  // parallel: each root only sees its own points, in the same order as a
+  // serial insert, so the map does not depend on the thread schedule.
+  const std::size_t n = points.size();
+  group_of_.resize(n);
+  group_roots_.clear();
+  for (std::size_t i = 0; i < n; ++i) {
+    Node& r = root_for_insert(key_of(points[i].p));
+    if (r.batch != epoch_) {
+      r.batch = epoch_;
+      r.batch_group = static_cast<int>(group_roots_.size());
+      group_roots_.push_back(&r);
+    }
+    group_of_[i] = r.batch_group;
+  }
+  const std::size_t groups = group_roots_.size();
+  group_begin_.assign(groups + 1, 0);
+  for (const int g : group_of_) ++group_begin_[static_cast<std::size_t>(g) + 1];
+  for (std::size_t g = 0; g < groups; ++g) group_begin_[g + 1] += group_begin_[g];
+  order_.resize(n);
+  fill_.assign(group_begin_.begin(), group_begin_.end() - 1);
+  for (std::size_t i = 0; i < n; ++i) order_[fill_[static_cast<std::size_t>(group_of_[i])]++] = i;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, groups, 16), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t g = r.begin(); g != r.end(); ++g) {
+      for (std::size_t k = group_begin_[g]; k < group_begin_[g + 1]; ++k) {
+        insert_into(*group_roots_[g], points[order_[k]], options_);
+      }
+    }
+  });
+}
+
+const VoxelMap::Node* VoxelMap::root(const VoxelKey& key) const {
+  return roots_.find(key);
 }
 
 bool VoxelMap::match(const Eigen::Vector3d& p, const Eigen::Matrix3d& cov, double sigma_num,
                      PlaneMatch& out) const {
+  MatchCache cache;
+  return match(p, cov, sigma_num, out, cache);
+}
+
+bool VoxelMap::match(const Eigen::Vector3d& p, const Eigen::Matrix3d& cov, double sigma_num, PlaneMatch& out,
+                     MatchCache& cache) const {
   const VoxelKey key = key_of(p);
+  if (cache.epoch != epoch_ || !(cache.key == key)) {
+    cache.epoch = epoch_;
+    cache.key = key;
+    cache.root = root(key);
+    cache.has_neighbour = false;
+  }
   double best_prob = 0.0;
   out = PlaneMatch{};
-  if (auto it = roots_.find(key); it != roots_.end()) match_in(*it->second, p, cov, sigma_num, out, best_prob);
+  if (cache.root != nullptr) match_in(*cache.root, p, cov, sigma_num, out, best_prob);
   if (out.plane != nullptr) return true;
   // Near a voxel face: try the neighbour across the closest face.
   const Eigen::Vector3d local = p / options_.voxel_size -
@@ -150,22 +265,19 @@ bool VoxelMap::match(const Eigen::Vector3d& p, const Eigen::Matrix3d& cov, doubl
   VoxelKey nb = key;
   std::int64_t* c = axis == 0 ? &nb.x : (axis == 1 ? &nb.y : &nb.z);
   *c += local(axis) > 0 ? 1 : -1;
-  if (auto it = roots_.find(nb); it != roots_.end()) match_in(*it->second, p, cov, sigma_num, out, best_prob);
+  if (!cache.has_neighbour || !(cache.neighbour_key == nb)) {
+    cache.neighbour_key = nb;
+    cache.neighbour = root(nb);
+    cache.has_neighbour = true;
+  }
+  if (cache.neighbour != nullptr) match_in(*cache.neighbour, p, cov, sigma_num, out, best_prob);
   return out.plane != nullptr;
 }
 
 std::size_t VoxelMap::prune(const Eigen::Vector3d& center, double radius) {
+  ++epoch_;
   const double r2 = radius * radius;
-  std::size_t removed = 0;
-  for (auto it = roots_.begin(); it != roots_.end();) {
-    if ((it->second->center - center).squaredNorm() > r2) {
-      it = roots_.erase(it);
-      ++removed;
-    } else {
-      ++it;
-    }
-  }
-  return removed;
+  return roots_.retain([&](const Node& n) { return (n.center - center).squaredNorm() <= r2; });
 }
 
 namespace {
@@ -181,7 +293,7 @@ std::size_t count_planes(const Node& n) {
 
 std::size_t VoxelMap::plane_count() const {
   std::size_t k = 0;
-  for (const auto& [key, node] : roots_) k += count_planes(*node);
+  roots_.for_each([&](const Node& n) { k += count_planes(n); });
   return k;
 }
 

@@ -94,9 +94,12 @@ TEST(LioConsistency, CentimetreAccuracyOnNoisySyntheticRun) {
   EXPECT_LT(f.rmse, 0.01);
 }
 
-// A consistent filter gives a mean NEES ≈ 6. Known issue: the LiDAR update
-// treats thousands of points as independent and the map is built from the same
-// scans, so the filter is over-confident (mean NEES ≈ 7e4 on this run).
+// A consistent filter gives a mean NEES ≈ 6. Known issue, measured on this run:
+// mean NEES ≈ 2.8e4; scaling every LiDAR residual variance by 10 / 100 / 1000
+// only brings it to 6.1e3 / 4.2e2 / 1.8e2 (RMSE unchanged, 5-7 mm), so the
+// excess is not the point noise alone: the map is not in the state, and the
+// error against ground truth carries the map's own drift, which the pose
+// covariance (relative to that map) cannot represent.
 TEST(LioConsistency, DISABLED_NeesWithinBounds) {
   const Figures f = run_consistency();
   EXPECT_GT(f.nees, 0.3);

@@ -129,11 +129,33 @@ TEST(PlaneFit, CovarianceMatchesMonteCarlo) {
 TEST(PlaneFit, ResidualVarianceCombinesPlaneAndPoint) {
   Plane plane;
   plane.normal = Eigen::Vector3d::UnitZ();
-  plane.cov.setZero();
-  plane.cov.block<3, 3>(3, 3) = Eigen::Matrix3d::Identity() * 1e-4;  // centre uncertainty
+  Matrix6d cov = Matrix6d::Zero();
+  cov.block<3, 3>(3, 3) = Eigen::Matrix3d::Identity() * 1e-4;  // centre uncertainty
+  plane.set_covariance(cov);
   const PlaneResidual r = plane_residual(plane, Eigen::Vector3d(1, 0, 0.2), Eigen::Matrix3d::Identity() * 4e-4);
   EXPECT_DOUBLE_EQ(r.distance, 0.2);
   EXPECT_NEAR(r.variance, 1e-4 + 4e-4, 1e-15);
+}
+
+TEST(PlaneFit, ResidualVarianceEqualsTheFullQuadraticForm) {
+  // The cached-block evaluation must equal J Σ Jᵀ + nᵀ Σ_p n with the full 6×6 Σ.
+  std::mt19937 rng(3);
+  std::normal_distribution<double> g;
+  for (int k = 0; k < 20; ++k) {
+    Plane plane;
+    plane.normal = Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized();
+    plane.center = Eigen::Vector3d(g(rng), g(rng), g(rng));
+    Matrix6d A;
+    for (int i = 0; i < 36; ++i) A(i) = g(rng);
+    plane.set_covariance(A * A.transpose() * 1e-4);
+    const Eigen::Vector3d p(g(rng), g(rng), g(rng));
+    const Eigen::Matrix3d cov_p = Eigen::Matrix3d::Identity() * 1e-4;
+    Eigen::Matrix<double, 1, 6> J;
+    J.head<3>() = (p - plane.center).transpose();
+    J.tail<3>() = -plane.normal.transpose();
+    const double expected = (J * plane.cov * J.transpose())(0, 0) + plane.normal.dot(cov_p * plane.normal);
+    EXPECT_NEAR(plane_residual(plane, p, cov_p).variance, expected, 1e-12 * std::max(1.0, expected));
+  }
 }
 
 TEST(PointCovariance, RangeAndBearingAxes) {

@@ -16,6 +16,7 @@ struct LioConfig {
   int max_points_per_node = 50;   ///< freeze a node after this many points
   double plane_threshold = 0.01;  ///< smallest eigenvalue bound for a plane
   double sigma_num = 3.0;         ///< residual gating in sigmas
+  double gate_min_sigma_m = 0.02; ///< lower bound of the σ used for gating (unmodelled prediction/map error)
   int max_iterations = 5;         ///< iterated update
   double converge_rot_deg = 0.01; ///< stop when the rotation increment is below this
   double converge_pos_m = 0.0015; ///< ... and the translation increment below this
@@ -38,6 +39,8 @@ void fields(V& v, LioConfig& c) {
   v("max_points_per_node", c.max_points_per_node, "points after which a node is frozen");
   v("plane_threshold", c.plane_threshold, "smallest-eigenvalue bound for a planar node");
   v("sigma_num", c.sigma_num, "residual gate in sigmas");
+  v("gate_min_sigma_m", c.gate_min_sigma_m,
+    "lower bound of the residual sigma used for gating (m); covers prediction, undistortion and map errors");
   v("max_iterations", c.max_iterations, "iterations of the iterated update");
   v("converge_rot_deg", c.converge_rot_deg, "rotation increment for convergence (deg)");
   v("converge_pos_m", c.converge_pos_m, "translation increment for convergence (m)");

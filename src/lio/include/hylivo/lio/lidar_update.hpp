@@ -3,8 +3,9 @@
 // downsampled point p (IMU frame at the update time, covariance Σ_b)
 //   p_w = R p + t,  residual r = nᵀ(p_w − q)  (plane n, q from the voxel map),
 //   H = [−nᵀ R [p]×, nᵀ] on (δθ, δp),  σ² = J Σ_plane Jᵀ + nᵀ R Σ_b Rᵀ n,
-// accepted within `sigma_num` σ (gating with the pose uncertainty added) and
-// 3 plane radii; points are re-associated at every iteration. The per-point
+// accepted within `sigma_num` σ (gating with the pose uncertainty added, and σ
+// never below `gate_min_sigma`) and 3 plane radii; points are re-associated at
+// every iteration. The per-point
 // work runs on TBB over fixed chunks that are reduced in index order, so the
 // sum does not depend on the thread schedule.
 #include <vector>
@@ -32,6 +33,11 @@ class LidarMeasurement {
   /// Sets the scan to use (IMU frame points and covariances; the vectors must
   /// outlive the update).
   void set_scan(const std::vector<Eigen::Vector3d>& points_body, const std::vector<Eigen::Matrix3d>& cov_body);
+  /// Lower bound (m) of the residual σ used for gating. The point and pose
+  /// covariances leave out errors of the prediction, undistortion and map; a
+  /// gate narrower than those truncates the residuals towards the prior and
+  /// the estimate drifts with it.
+  void set_gate_min_sigma(double sigma_m) { gate_floor_var_ = sigma_m * sigma_m; }
   /// The MeasurementModel: associates and fills the normal equations at x.
   bool operator()(const State& x, const VoxelMap& map, double sigma_num, NormalEquations& eq);
 
@@ -56,7 +62,9 @@ class LidarMeasurement {
   std::vector<Eigen::Vector3d> world_;
   std::vector<Eigen::Vector3d> normals_;
   std::vector<unsigned char> matched_;
+  std::vector<VoxelMap::MatchCache> cache_;
   std::vector<Chunk> chunks_;
+  double gate_floor_var_ = 0.0;
   Matrix6d info_ = Matrix6d::Zero();
 };
 

@@ -21,18 +21,28 @@ struct PointWithCov {
 struct Plane {
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
   Eigen::Vector3d center = Eigen::Vector3d::Zero();
-  Matrix6d cov = Matrix6d::Zero();  ///< of (normal, centre)
+  Matrix6d cov = Matrix6d::Zero();  ///< of (normal, centre); set through set_covariance()
+  /// The parts of `cov` that the residual variance needs (kept with `cov` by
+  /// set_covariance): Σ_nn, Σ_nq n and nᵀ Σ_qq n.
+  Eigen::Matrix3d cov_nn = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d cov_nq_n = Eigen::Vector3d::Zero();
+  double n_cov_qq_n = 0.0;
   double min_eigen = 0.0;           ///< smallest eigenvalue of the scatter (thickness²)
   double radius = 0.0;              ///< sqrt of the largest eigenvalue
   int points = 0;
   bool valid = false;               ///< min_eigen below the planarity threshold
+
+  /// Sets `cov` and the cached blocks (call after `normal` is set).
+  void set_covariance(const Matrix6d& c);
 };
 
 /// Fits a plane to `points` (needs ≥ 3); `valid` when min_eigen < threshold.
 Plane fit_plane(const std::vector<PointWithCov>& points, double planarity_threshold);
 
 /// Signed distance of p to the plane and its variance
-///   σ² = J Σ_plane Jᵀ + nᵀ Σ_p n,  J = [(p − q)ᵀ, −nᵀ].
+///   σ² = J Σ_plane Jᵀ + nᵀ Σ_p n,  J = [(p − q)ᵀ, −nᵀ],
+/// evaluated as dᵀΣ_nn d − 2 dᵀΣ_nq n + nᵀΣ_qq n + nᵀΣ_p n (d = p − q) from
+/// the blocks cached by Plane::set_covariance.
 struct PlaneResidual {
   double distance = 0.0;
   double variance = 0.0;

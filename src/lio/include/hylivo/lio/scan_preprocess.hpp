@@ -3,7 +3,6 @@
 // undistortion to the update time with the IMU-propagated poses and per-point
 // times, voxel-grid downsampling, and per-point covariance from range and
 // bearing noise. All functions reuse their output buffers.
-#include <unordered_map>
 #include <vector>
 
 #include <Eigen/Core>
@@ -45,7 +44,13 @@ class VoxelDownsampler {
     Eigen::Vector3d sum;
     int count;
   };
-  std::unordered_map<std::int64_t, int> index_;
+  /// Open-addressing table leaf key → cell index (linear probing), kept
+  /// between scans so that a scan allocates nothing once it has grown.
+  struct Slot {
+    std::int64_t key;
+    int cell;  ///< −1: empty
+  };
+  std::vector<Slot> table_;
   std::vector<Cell> cells_;
 };
 

@@ -8,7 +8,6 @@
 #include <array>
 #include <cstdint>
 #include <memory>
-#include <unordered_map>
 #include <vector>
 
 #include <Eigen/Core>
@@ -31,8 +30,18 @@ struct VoxelKey {
   bool operator==(const VoxelKey&) const = default;
 };
 struct VoxelKeyHash {
+  /// Packs 21 bits per axis and mixes them (splitmix64 finaliser): the
+  /// classic xor of prime multiples collides heavily on the small, dense
+  /// integer keys of a local map and made lookups walk long bucket chains.
   std::size_t operator()(const VoxelKey& k) const noexcept {
-    return static_cast<std::size_t>((k.x * 73856093) ^ (k.y * 19349669) ^ (k.z * 83492791));
+    std::uint64_t h = (static_cast<std::uint64_t>(k.x) & 0x1FFFFF) << 42 |
+                      (static_cast<std::uint64_t>(k.y) & 0x1FFFFF) << 21 | (static_cast<std::uint64_t>(k.z) & 0x1FFFFF);
+    h ^= h >> 30;
+    h *= 0xBF58476D1CE4E5B9ULL;
+    h ^= h >> 27;
+    h *= 0x94D049BB133111EBULL;
+    h ^= h >> 31;
+    return static_cast<std::size_t>(h);
   }
 };
 
@@ -46,16 +55,32 @@ struct PlaneMatch {
 
 class VoxelMap {
  public:
+  struct Node;
+  /// Memo of the root voxels one point looked up last (its own and the
+  /// neighbour across the nearest face). It stays valid while the map is
+  /// unchanged, so the iterations of one update hash each point only once.
+  struct MatchCache {
+    std::uint64_t epoch = 0;
+    VoxelKey key, neighbour_key;
+    const Node* root = nullptr;
+    const Node* neighbour = nullptr;
+    bool has_neighbour = false;
+  };
+
   explicit VoxelMap(const VoxelMapOptions& options);
   ~VoxelMap();
   VoxelMap(const VoxelMap&) = delete;
   VoxelMap& operator=(const VoxelMap&) = delete;
 
-  /// Adds points (world frame, with world-frame covariance).
+  /// Adds points (world frame, with world-frame covariance); root voxels are
+  /// filled in parallel (TBB), with the same result as inserting one by one.
   void insert(const std::vector<PointWithCov>& points);
   void insert(const PointWithCov& point);
   /// Finds the plane matching p (world frame, covariance cov); false if none.
   bool match(const Eigen::Vector3d& p, const Eigen::Matrix3d& cov, double sigma_num, PlaneMatch& out) const;
+  /// The same, reusing (and refreshing) the point's root-voxel memo.
+  bool match(const Eigen::Vector3d& p, const Eigen::Matrix3d& cov, double sigma_num, PlaneMatch& out,
+             MatchCache& cache) const;
   /// Drops root voxels whose centre is farther than `radius` from `center`.
   std::size_t prune(const Eigen::Vector3d& center, double radius);
 
@@ -64,11 +89,49 @@ class VoxelMap {
   [[nodiscard]] VoxelKey key_of(const Eigen::Vector3d& p) const;
   [[nodiscard]] const VoxelMapOptions& options() const { return options_; }
 
-  struct Node;
-
  private:
+  [[nodiscard]] const Node* root(const VoxelKey& key) const;
+  Node& root_for_insert(const VoxelKey& key);
+
   VoxelMapOptions options_;
-  std::unordered_map<VoxelKey, std::unique_ptr<Node>, VoxelKeyHash> roots_;
+  std::uint64_t epoch_ = 1;  ///< changes whenever the map does (invalidates MatchCache)
+  /// Root voxels: open addressing with linear probing, keys stored inline, so
+  /// that a lookup costs one cache line rather than a bucket-chain walk.
+  class RootTable {
+   public:
+    RootTable();
+    ~RootTable();
+    RootTable(RootTable&&) noexcept;
+    RootTable& operator=(RootTable&&) noexcept;
+    [[nodiscard]] Node* find(const VoxelKey& key) const;
+    /// The slot of `key`, inserted empty (null) if absent.
+    std::unique_ptr<Node>& operator[](const VoxelKey& key);
+    [[nodiscard]] std::size_t size() const { return size_; }
+    /// Keeps the entries for which keep(node) is true.
+    template <class F>
+    std::size_t retain(F keep);
+    template <class F>
+    void for_each(F f) const {
+      for (const Entry& e : slots_) {
+        if (e.node) f(*e.node);
+      }
+    }
+
+   private:
+    struct Entry {
+      VoxelKey key;
+      std::unique_ptr<Node> node;  ///< null: empty slot
+    };
+    [[nodiscard]] std::size_t home(const VoxelKey& key) const { return VoxelKeyHash{}(key) & (slots_.size() - 1); }
+    void grow();
+    std::vector<Entry> slots_;
+    std::size_t size_ = 0;
+  };
+  RootTable roots_;
+  // Scratch of insert(vector), kept to avoid allocating per scan.
+  std::vector<int> group_of_;
+  std::vector<Node*> group_roots_;
+  std::vector<std::size_t> group_begin_, fill_, order_;
 };
 
 }  // namespace hylivo::lio
