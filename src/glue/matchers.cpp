@@ -1,5 +1,7 @@
 #include <hylivo/glue/matchers.hpp>
 
+#include <algorithm>
+
 #include <hylivo/common/error.hpp>
 #include <hylivo/glue/weights_file.hpp>
 
@@ -50,30 +52,69 @@ Eigen::Map<const Eigen::VectorXf> FeatureView::scores(const features::Features& 
   return {s.data(), s.size()};
 }
 
-LightGlueMatcher::LightGlueMatcher(std::string name, LightGlueWeights weights, LightGlueOptions options)
-    : name_(std::move(name)), glue_(std::move(weights), options) {}
+const features::Features& KeypointCap::apply(const features::Features& f, int max_keypoints) {
+  const auto n = static_cast<int>(f.keypoints.size());
+  capped_ = max_keypoints > 0 && n > max_keypoints;
+  if (!capped_) return f;
+  kept_.resize(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) kept_[static_cast<std::size_t>(i)] = i;
+  const auto by_score = [&](int x, int y) {
+    const float sx = f.keypoints[static_cast<std::size_t>(x)].score;
+    const float sy = f.keypoints[static_cast<std::size_t>(y)].score;
+    return sx != sy ? sx > sy : x < y;
+  };
+  std::nth_element(kept_.begin(), kept_.begin() + max_keypoints, kept_.end(), by_score);
+  kept_.resize(static_cast<std::size_t>(max_keypoints));
+  std::sort(kept_.begin(), kept_.end());
+  subset_.image_size = f.image_size;
+  subset_.keypoints.resize(kept_.size());
+  subset_.descriptors.create(max_keypoints, f.descriptors.cols, f.descriptors.type());
+  for (int r = 0; r < max_keypoints; ++r) {
+    const int i = kept_[static_cast<std::size_t>(r)];
+    subset_.keypoints[static_cast<std::size_t>(r)] = f.keypoints[static_cast<std::size_t>(i)];
+    if (i < f.descriptors.rows) f.descriptors.row(i).copyTo(subset_.descriptors.row(r));
+  }
+  return subset_;
+}
 
-void LightGlueMatcher::match(const features::Features& a, const features::Features& b,
+void uncap_matches(const KeypointCap& a, const KeypointCap& b, std::vector<features::Match>& matches) {
+  for (features::Match& m : matches) {
+    m.index_a = a.original(m.index_a);
+    m.index_b = b.original(m.index_b);
+  }
+}
+
+LightGlueMatcher::LightGlueMatcher(std::string name, LightGlueWeights weights, LightGlueOptions options,
+                                   int max_keypoints)
+    : name_(std::move(name)), glue_(std::move(weights), options), max_keypoints_(max_keypoints) {}
+
+void LightGlueMatcher::match(const features::Features& a_in, const features::Features& b_in,
                              std::vector<features::Match>& out) {
   out.clear();
-  if (empty(a) || empty(b)) return;
+  if (empty(a_in) || empty(b_in)) return;
+  const features::Features& a = cap_a_.apply(a_in, max_keypoints_);
+  const features::Features& b = cap_b_.apply(b_in, max_keypoints_);
   const int dim = glue_.weights().input_dim;
   glue_.match(view_a_.view(a, dim, name_), view_b_.view(b, dim, name_), result_);
   collect(result_, out);
+  uncap_matches(cap_a_, cap_b_, out);
 }
 
-SuperGlueMatcher::SuperGlueMatcher(SuperGlueWeights weights, SuperGlueOptions options)
-    : glue_(std::move(weights), options) {}
+SuperGlueMatcher::SuperGlueMatcher(SuperGlueWeights weights, SuperGlueOptions options, int max_keypoints)
+    : glue_(std::move(weights), options), max_keypoints_(max_keypoints) {}
 
-void SuperGlueMatcher::match(const features::Features& a, const features::Features& b,
+void SuperGlueMatcher::match(const features::Features& a_in, const features::Features& b_in,
                              std::vector<features::Match>& out) {
   out.clear();
-  if (empty(a) || empty(b)) return;
+  if (empty(a_in) || empty(b_in)) return;
+  const features::Features& a = cap_a_.apply(a_in, max_keypoints_);
+  const features::Features& b = cap_b_.apply(b_in, max_keypoints_);
   const int dim = glue_.weights().dim;
   const SuperGlueImage ia{view_a_.view(a, dim, "superglue"), view_a_.scores(a)};
   const SuperGlueImage ib{view_b_.view(b, dim, "superglue"), view_b_.scores(b)};
   glue_.match(ia, ib, result_);
   collect(result_, out);
+  uncap_matches(cap_a_, cap_b_, out);
 }
 
 LightGlueWeights load_lightglue(const std::string& path) {

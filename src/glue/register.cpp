@@ -17,21 +17,25 @@ LightGlueOptions options_of(const LightGlueConfig& c) {
 }  // namespace
 
 void register_glue(const GlueConfig& glue) {
+  const int sg_cap = glue.superglue.max_keypoints;
+  const int lg_cap = glue.lightglue.max_keypoints;
+  const int lighter_cap = glue.lighterglue.max_keypoints;
   const SuperGlueOptions sg{glue.superglue.sinkhorn_iterations, static_cast<float>(glue.superglue.match_threshold), 4};
   if (sg.sinkhorn_iterations < 1) {
     fail(ErrorCode::kConfig, "glue.superglue.sinkhorn_iterations is {}; it must be at least 1", sg.sinkhorn_iterations);
   }
-  features::register_matcher("lightglue", [options = options_of(glue.lightglue)](const features::FeaturesConfig& c) {
+  features::register_matcher("lightglue", [options = options_of(glue.lightglue), lg_cap](const features::FeaturesConfig& c) {
     return std::make_unique<LightGlueMatcher>(
-        "lightglue", load_lightglue(features::require_model("superpoint_lightglue", c).string()), options);
+        "lightglue", load_lightglue(features::require_model("superpoint_lightglue", c).string()), options, lg_cap);
   });
-  features::register_matcher("lighterglue", [options = options_of(glue.lighterglue)](const features::FeaturesConfig& c) {
+  features::register_matcher("lighterglue",
+                             [options = options_of(glue.lighterglue), lighter_cap](const features::FeaturesConfig& c) {
     return std::make_unique<LightGlueMatcher>(
-        "lighterglue", load_lightglue(features::require_model("lighterglue", c).string()), options);
+        "lighterglue", load_lightglue(features::require_model("lighterglue", c).string()), options, lighter_cap);
   });
-  features::register_matcher("superglue", [sg](const features::FeaturesConfig& c) {
+  features::register_matcher("superglue", [sg, sg_cap](const features::FeaturesConfig& c) {
     return std::make_unique<SuperGlueMatcher>(load_superglue(features::require_model("superglue_outdoor", c).string()),
-                                              sg);
+                                              sg, sg_cap);
   });
 }
 

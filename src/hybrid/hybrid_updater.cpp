@@ -34,6 +34,9 @@ void check_config(const HybridConfig& c) {
   }
   if (c.min_inliers < 3) fail(ErrorCode::kConfig, "hybrid.min_inliers must be >= 3 (got {})", c.min_inliers);
   if (c.max_map_points < 0) fail(ErrorCode::kConfig, "hybrid.max_map_points must be >= 0");
+  if (!(c.lidar_memory_s >= 0.0 && c.lidar_memory_s <= 10.0)) {
+    fail(ErrorCode::kConfig, "hybrid.lidar_memory_s must be in [0, 10] s (got {})", c.lidar_memory_s);
+  }
 }
 
 PoseRansacOptions ransac_options(const HybridConfig& c, const vio::Camera& camera) {

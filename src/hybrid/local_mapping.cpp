@@ -7,25 +7,6 @@
 
 namespace hylivo::hybrid {
 
-void HybridUpdater::project_lidar(const lio::LidarFrameContext& lidar) {
-  lidar_pixels_.clear();
-  lidar_depth_.clear();
-  if (lidar.points_world != nullptr) {
-    // The scan was placed in the world with the LiDAR posterior; it is rigid
-    // with the body, so it is seen from the camera with that pose.
-    const CameraPose pose = camera_pose(lidar_prior_);
-    for (const Eigen::Vector3d& p : *lidar.points_world) {
-      const Eigen::Vector3d pc = pose.R_cam_world * p + pose.t_cam_world;
-      Eigen::Vector2d uv;
-      const bool visible = sd_.camera().project(pc, uv);
-      lidar_pixels_.push_back(visible ? uv : Eigen::Vector2d(-1.0, -1.0));
-      lidar_depth_.push_back(visible ? pc.z() : -1.0);
-    }
-  }
-  association_.build(sd_.camera().width(), sd_.camera().height(), lidar_pixels_, lidar_depth_);
-  lidar_used_.assign(lidar_pixels_.size(), 0);
-}
-
 namespace {
 
 /// The body motion of the camera update applied to the scan, p' = T_post · T_prior⁻¹ · p
@@ -38,33 +19,70 @@ struct Replace {
   [[nodiscard]] Eigen::Vector3d point(const Eigen::Vector3d& p) const { return dR * p + dt; }
 };
 
-/// The plane normal of LiDAR point i, or (no plane) the direction to the camera.
-Eigen::Vector3d point_normal(const lio::LidarFrameContext& lidar, std::size_t i, const Eigen::Vector3d& p_world,
-                             const Eigen::Vector3d& camera, const Eigen::Matrix3d& dR) {
-  if (lidar.normals_world != nullptr && lidar.on_plane != nullptr && (*lidar.on_plane)[i] != 0 &&
-      (*lidar.normals_world)[i].squaredNorm() > 0.5) {
-    return dR * (*lidar.normals_world)[i];
-  }
-  return (camera - p_world).normalized();
-}
-
 }  // namespace
 
+void HybridUpdater::collect_lidar(const lio::LidarFrameContext& lidar, const lio::State& state) {
+  lidar_points_.clear();
+  const TimeNs oldest = lidar.stamp - static_cast<TimeNs>(config_.lidar_memory_s * 1e9);
+  for (std::size_t k = 0; k < sweep_count_; ++k) {
+    const Sweep& s = sweeps_[(sweep_head_ + k) % sweeps_.size()];
+    if (s.stamp >= oldest && s.stamp < lidar.stamp) lidar_points_.insert(lidar_points_.end(), s.points.begin(), s.points.end());
+  }
+  current_begin_ = lidar_points_.size();
+  if (lidar.points_world != nullptr) {
+    // The scan was placed in the world with the LiDAR posterior and is rigid
+    // with the body: the camera update moves it along, p' = T_post T_prior⁻¹ p.
+    const Replace replace(lidar_prior_, state);
+    for (std::size_t i = 0; i < lidar.points_world->size(); ++i) {
+      const bool plane = lidar.normals_world != nullptr && lidar.on_plane != nullptr && (*lidar.on_plane)[i] != 0 &&
+                         (*lidar.normals_world)[i].squaredNorm() > 0.5;
+      lidar_points_.push_back({replace.point((*lidar.points_world)[i]),
+                               plane ? Eigen::Vector3d(replace.dR * (*lidar.normals_world)[i]) : Eigen::Vector3d::Zero()});
+    }
+  }
+  const CameraPose pose = camera_pose(state);
+  lidar_pixels_.clear();
+  lidar_depth_.clear();
+  for (const LidarSample& s : lidar_points_) {
+    const Eigen::Vector3d pc = pose.R_cam_world * s.p + pose.t_cam_world;
+    Eigen::Vector2d uv;
+    const bool visible = sd_.camera().project(pc, uv);
+    lidar_pixels_.push_back(visible ? uv : Eigen::Vector2d(-1.0, -1.0));
+    lidar_depth_.push_back(visible ? pc.z() : -1.0);
+  }
+  association_.build(sd_.camera().width(), sd_.camera().height(), lidar_pixels_, lidar_depth_);
+  lidar_used_.assign(lidar_pixels_.size(), 0);
+}
+
+void HybridUpdater::remember_lidar(TimeNs stamp) {
+  if (config_.lidar_memory_s <= 0.0) return;
+  if (sweeps_.empty()) sweeps_.resize(16);
+  const TimeNs oldest = stamp - static_cast<TimeNs>(config_.lidar_memory_s * 1e9);
+  while (sweep_count_ > 0 && (sweeps_[sweep_head_].stamp < oldest || sweep_count_ == sweeps_.size())) {
+    sweep_head_ = (sweep_head_ + 1) % sweeps_.size();
+    --sweep_count_;
+  }
+  Sweep& s = sweeps_[(sweep_head_ + sweep_count_) % sweeps_.size()];
+  ++sweep_count_;
+  s.stamp = stamp;
+  s.points.assign(lidar_points_.begin() + static_cast<std::ptrdiff_t>(current_begin_), lidar_points_.end());
+}
+
 void HybridUpdater::local_mapping(const lio::LidarFrameContext& lidar, const lio::State& state) {
-  project_lidar(lidar);
-  if (lidar_pixels_.empty()) return;
+  collect_lidar(lidar, state);
+  if (lidar_points_.empty()) return;
   const CameraPose pose = camera_pose(state);
   const Eigen::Vector3d camera_centre = -pose.R_cam_world.transpose() * pose.t_cam_world;
-  const Replace replace(lidar_prior_, state);
   const auto& keypoints = current_.features.keypoints;
   auto assign = [&](int keypoint, int map_index) {
     current_.map_point[static_cast<std::size_t>(keypoint)] = map_index;
     current_anchor_[static_cast<std::size_t>(keypoint)] = sd_.map().point(map_index).position;
   };
   auto create = [&](int keypoint, int lidar_index) {
-    const auto i = static_cast<std::size_t>(lidar_index);
-    const Eigen::Vector3d p = replace.point((*lidar.points_world)[i]);
-    const int id = sd_.add_map_point(p, point_normal(lidar, i, p, camera_centre, replace.dR), state);
+    const LidarSample& l = lidar_points_[static_cast<std::size_t>(lidar_index)];
+    // Without a plane normal the point faces the camera.
+    const Eigen::Vector3d normal = l.n.squaredNorm() > 0.5 ? l.n : Eigen::Vector3d((camera_centre - l.p).normalized());
+    const int id = sd_.add_map_point(l.p, normal, state);
     if (id < 0) return;
     assign(keypoint, id);
     ++info_.created;
@@ -80,7 +98,7 @@ void HybridUpdater::local_mapping(const lio::LidarFrameContext& lidar, const lio
     if (idx == LidarAssociation::kNone) continue;
     lidar_used_[static_cast<std::size_t>(idx)] = 1;
     const auto map_index = static_cast<int>(corr.map_point);
-    const Eigen::Vector3d p = replace.point((*lidar.points_world)[static_cast<std::size_t>(idx)]);
+    const Eigen::Vector3d& p = lidar_points_[static_cast<std::size_t>(idx)].p;
     if ((p - sd_.map().point(map_index).position).norm() <= config_.refresh_distance_m) {
       assign(corr.keypoint, map_index);
       ++info_.carried;
@@ -106,6 +124,7 @@ void HybridUpdater::local_mapping(const lio::LidarFrameContext& lidar, const lio
     lidar_used_[static_cast<std::size_t>(idx)] = 1;
     create(j, idx);
   }
+  remember_lidar(lidar.stamp);
 }
 
 }  // namespace hylivo::hybrid

@@ -1,6 +1,6 @@
 hylivo_library(pipeline
   SOURCES config.cpp run_folder.cpp odometry.cpp frontends.cpp
-  PUBLIC_DEPS hylivo::common hylivo::config hylivo::io hylivo::lio hylivo::vio hylivo::features hylivo::hybrid nlohmann_json::nlohmann_json
+  PUBLIC_DEPS hylivo::common hylivo::config hylivo::io hylivo::lio hylivo::vio hylivo::features hylivo::glue hylivo::hybrid nlohmann_json::nlohmann_json
   PRIVATE_DEPS TBB::tbb)
 
 hylivo_test(odometry SOURCES tests/test_odometry.cpp DEPS hylivo::pipeline hylivo::lio_testing TIMEOUT 120)

@@ -19,7 +19,7 @@ std::unique_ptr<lio::VisualUpdater> make_visual_updater(const Config& config) {
     case Frontend::kXfeatMnn:
     case Frontend::kXfeatLg:
       return hybrid::make_hybrid_updater(config::enum_name(config.frontend), config.sensors, config.vio,
-                                         config.features, config.hybrid);
+                                         config.features, config.hybrid, config.glue);
   }
   fail(ErrorCode::kConfig, "frontend '{}' is not built yet in this hylivo; use 'frontend: lio' (LiDAR-inertial only)",
        config::enum_name(config.frontend));

@@ -11,6 +11,7 @@
 #include <limits>
 
 #include <tbb/global_control.h>
+#include <tbb/task_group.h>
 
 #include <hylivo/common/error.hpp>
 #include <hylivo/common/timer.hpp>
@@ -114,12 +115,22 @@ void Odometry::Impl::step(TimeNs t, const ImageFrame* image) {
   stats.stamp = t;
   stats.kind = image != nullptr ? StepKind::kCamera : StepKind::kLidar;
   Stopwatch total;
+  // The camera's image-only work (feature extraction) overlaps the LiDAR
+  // update of the same stamp; update() below does not depend on whether it ran.
+  tbb::task_group overlap;
+  if (image != nullptr && visual && config.run.overlap_extraction) overlap.run([&] { visual->prepare(*image); });
   Stopwatch sw;
   lio.predict(t);
   const double propagate_ms = sw.lap_ms();
   stats.set(Column::kLioPropagateMs, propagate_ms);
   take_points_until(t);
-  lio.update(step_points, stats);
+  try {
+    lio.update(step_points, stats);
+  } catch (...) {
+    overlap.wait();
+    throw;
+  }
+  overlap.wait();  // rethrows an error of prepare()
   stats.set(Column::kLioTotalMs, stats.get(Column::kLioTotalMs) + propagate_ms);
   if (image != nullptr && visual) visual->update(*image, lio.context(), lio.state(), stats);
   stats.set(Column::kStepTotalMs, total.elapsed_ms());

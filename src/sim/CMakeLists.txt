@@ -8,7 +8,7 @@ hylivo_library(sim
           scenarios_outdoor.cpp world.cpp simulator.cpp
   PUBLIC_DEPS hylivo::common hylivo::config hylivo::io Eigen3::Eigen hylivo_deps::opencv
   PRIVATE_DEPS embree TBB::tbb fmt::fmt yaml-cpp)
-foreach(module pipeline lio vio features hybrid)
+foreach(module pipeline lio vio features hybrid glue)
   target_include_directories(hylivo_sim PUBLIC ${PROJECT_SOURCE_DIR}/src/${module}/include)
 endforeach()
 

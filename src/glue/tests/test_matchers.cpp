@@ -165,5 +165,56 @@ TEST(GlueMatchers, SteadyStateMatchingDoesNotAllocate) {
   EXPECT_FALSE(out.empty());
 }
 
+TEST(GlueMatchers, KeypointCapKeepsTheBestScoresInOrder) {
+  features::Features f;
+  f.image_size = {640, 480};
+  const float scores[] = {0.5F, 0.9F, 0.1F, 0.9F, 0.7F, 0.2F};
+  f.descriptors.create(6, 4, CV_32F);
+  for (int i = 0; i < 6; ++i) {
+    f.keypoints.push_back({static_cast<float>(i), 0.F, scores[i]});
+    f.descriptors.row(i).setTo(static_cast<float>(i));
+  }
+  KeypointCap cap;
+  const features::Features& kept = cap.apply(f, 3);
+  ASSERT_EQ(kept.keypoints.size(), 3U);
+  // 0.9 (index 1), 0.9 (index 3), 0.7 (index 4), in their original order.
+  const int expected[] = {1, 3, 4};
+  for (int r = 0; r < 3; ++r) {
+    EXPECT_EQ(cap.original(r), expected[r]);
+    EXPECT_EQ(kept.keypoints[static_cast<std::size_t>(r)].x, static_cast<float>(expected[r]));
+    EXPECT_EQ(kept.descriptors.at<float>(r, 2), static_cast<float>(expected[r]));
+  }
+  EXPECT_EQ(&cap.apply(f, 6), &f);  // not more than the cap: the features themselves
+  EXPECT_EQ(cap.original(5), 5);
+}
+
+TEST(GlueMatchers, CappedMatchingEqualsMatchingTheBestKeypoints) {
+  LighterGlueInputs in;
+  for (auto* f : {&in.a, &in.b}) {  // distinct scores, unrelated to the order
+    for (std::size_t i = 0; i < f->keypoints.size(); ++i) f->keypoints[i].score = static_cast<float>((i * 37) % 101);
+  }
+  const int cap = static_cast<int>(std::min(in.a.keypoints.size(), in.b.keypoints.size())) / 2;
+  ASSERT_GT(cap, 10);
+  LightGlueMatcher capped("lighterglue", load_lightglue(testdata("lighterglue/lighterglue_L3.safetensors")), {}, cap);
+  LightGlueMatcher full("lighterglue", load_lightglue(testdata("lighterglue/lighterglue_L3.safetensors")), {});
+  KeypointCap ca, cb;
+  const features::Features sub_a = ca.apply(in.a, cap);
+  const features::Features sub_b = cb.apply(in.b, cap);
+  std::vector<features::Match> got, want;
+  capped.match(in.a, in.b, got);
+  full.match(sub_a, sub_b, want);
+  uncap_matches(ca, cb, want);
+  ASSERT_EQ(got.size(), want.size());
+  ASSERT_FALSE(got.empty());
+  for (std::size_t i = 0; i < got.size(); ++i) {
+    EXPECT_EQ(got[i].index_a, want[i].index_a);
+    EXPECT_EQ(got[i].index_b, want[i].index_b);
+    EXPECT_EQ(got[i].confidence, want[i].confidence);
+  }
+  const long before = g_allocations.load();
+  capped.match(in.a, in.b, got);  // steady state: the cap's buffers are reused
+  EXPECT_EQ(g_allocations.load() - before, 0);
+}
+
 }  // namespace
 }  // namespace hylivo::glue

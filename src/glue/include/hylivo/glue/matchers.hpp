@@ -25,9 +25,28 @@ class FeatureView {
   Buffer keypoints_, descriptors_, scores_;
 };
 
+/// Keeps the `max_keypoints` highest-scoring keypoints of an image (ties: lower
+/// index first; kept in their original order) before a transformer matcher,
+/// whose cost grows with the square of the point count. Buffers are reused.
+class KeypointCap {
+ public:
+  /// `f` itself when it has at most `max_keypoints` points (or max <= 0), else the subset.
+  const features::Features& apply(const features::Features& f, int max_keypoints);
+  /// Index in the original features of point i of the last apply().
+  [[nodiscard]] int original(int i) const { return capped_ ? kept_[static_cast<std::size_t>(i)] : i; }
+
+ private:
+  features::Features subset_;
+  std::vector<int> kept_;
+  bool capped_ = false;
+};
+
+/// Maps matches on capped features back to the original indices.
+void uncap_matches(const KeypointCap& a, const KeypointCap& b, std::vector<features::Match>& matches);
+
 class LightGlueMatcher final : public features::Matcher {
  public:
-  LightGlueMatcher(std::string name, LightGlueWeights weights, LightGlueOptions options);
+  LightGlueMatcher(std::string name, LightGlueWeights weights, LightGlueOptions options, int max_keypoints = 0);
   void match(const features::Features& a, const features::Features& b, std::vector<features::Match>& out) override;
   [[nodiscard]] std::string name() const override { return name_; }
   [[nodiscard]] LightGlue& network() { return glue_; }
@@ -37,13 +56,15 @@ class LightGlueMatcher final : public features::Matcher {
  private:
   std::string name_;
   LightGlue glue_;
+  int max_keypoints_ = 0;
+  KeypointCap cap_a_, cap_b_;
   FeatureView view_a_, view_b_;
   MatchResult result_;
 };
 
 class SuperGlueMatcher final : public features::Matcher {
  public:
-  SuperGlueMatcher(SuperGlueWeights weights, SuperGlueOptions options);
+  SuperGlueMatcher(SuperGlueWeights weights, SuperGlueOptions options, int max_keypoints = 0);
   void match(const features::Features& a, const features::Features& b, std::vector<features::Match>& out) override;
   [[nodiscard]] std::string name() const override { return "superglue"; }
   [[nodiscard]] SuperGlue& network() { return glue_; }
@@ -51,6 +72,8 @@ class SuperGlueMatcher final : public features::Matcher {
 
  private:
   SuperGlue glue_;
+  int max_keypoints_ = 0;
+  KeypointCap cap_a_, cap_b_;
   FeatureView view_a_, view_b_;
   MatchResult result_;
 };

@@ -23,6 +23,7 @@ struct HybridConfig {
   bool check_reprojection = true;       ///< revert an update that worsens the inliers' reprojection
   bool fallback_to_sd = false;          ///< too few inliers: update on the sparse-direct candidates instead
   double refresh_distance_m = 0.1;      ///< an inlier's LiDAR point farther than this from its map point re-anchors it
+  double lidar_memory_s = 0.1;          ///< LiDAR points of the last this-many seconds serve the keypoint association
 };
 
 template <class V>
@@ -43,6 +44,9 @@ void fields(V& v, HybridConfig& c) {
   v("check_reprojection", c.check_reprojection, "revert a camera update that worsens the inliers' reprojection error");
   v("fallback_to_sd", c.fallback_to_sd, "with too few inliers, update on the sparse-direct candidates instead of skipping");
   v("refresh_distance_m", c.refresh_distance_m, "re-anchor a tracked map point whose LiDAR point is farther than this (m)");
+  v("lidar_memory_s", c.lidar_memory_s,
+    "keypoints associate with the LiDAR points of the last this-many seconds (>= one sweep period: a camera step "
+    "between sweeps holds only part of the sweep)");
 }
 
 }  // namespace hylivo::hybrid

@@ -84,7 +84,8 @@ class HybridUpdater : public lio::VisualUpdater {
   void photometric_update(std::span<const vio::PatchTarget> in_view, lio::State& state);
   bool reject_update(const lio::State& prior, const lio::State& posterior, bool check_inliers);
   void local_mapping(const lio::LidarFrameContext& lidar, const lio::State& state);
-  void project_lidar(const lio::LidarFrameContext& lidar);
+  void collect_lidar(const lio::LidarFrameContext& lidar, const lio::State& state);
+  void remember_lidar(TimeNs stamp);
   [[nodiscard]] bool anchor_valid(MapPointId id, const Eigen::Vector3d& anchor) const;
   double inlier_rms(const CameraPose& pose) const;
 
@@ -111,6 +112,24 @@ class HybridUpdater : public lio::VisualUpdater {
   std::vector<unsigned char> corr_inlier_;
   std::vector<vio::PatchTarget> targets_;
   std::vector<unsigned char> cell_taken_;
+  /// A LiDAR point for the keypoint association: world position after the
+  /// frame's camera update, and its plane normal (zero: none).
+  struct LidarSample {
+    Eigen::Vector3d p;
+    Eigen::Vector3d n;
+  };
+  /// The LiDAR points of the recent steps (hybrid.lidar_memory_s): a step at
+  /// a camera time holds only the part of the sweep since the previous step,
+  /// which for a spinning LiDAR may lie entirely outside the camera's view.
+  struct Sweep {
+    TimeNs stamp = 0;
+    std::vector<LidarSample> points;
+  };
+  std::vector<Sweep> sweeps_;       ///< ring, oldest first from sweep_head_
+  std::size_t sweep_head_ = 0;
+  std::size_t sweep_count_ = 0;
+  std::vector<LidarSample> lidar_points_;  ///< this frame's candidates: memory, then the current step
+  std::size_t current_begin_ = 0;          ///< first current-step point in lidar_points_
   std::vector<Eigen::Vector2d> lidar_pixels_;
   std::vector<double> lidar_depth_;
   std::vector<unsigned char> lidar_used_;

@@ -2,13 +2,14 @@
 // The complete configuration of one `hylivo run` (one YAML file):
 //   sensors:  topics, calibration, noise (hylivo/common/calibration.hpp)
 //   frontend: lio | sd | orb_hd | sp_sg | sp_lg | xfeat_mnn | xfeat_lg
-//   lio: / vio: / features: / hybrid: / run:   algorithm tuning per module
+//   lio: / vio: / features: / hybrid: / glue: / run:   algorithm tuning per module
 #include <array>
 #include <string>
 #include <utility>
 
 #include <hylivo/common/calibration.hpp>
 #include <hylivo/features/config.hpp>
+#include <hylivo/glue/config.hpp>
 #include <hylivo/hybrid/config.hpp>
 #include <hylivo/lio/config.hpp>
 #include <hylivo/vio/config.hpp>
@@ -29,12 +30,15 @@ struct RunOptions {
   double start_skip_s = 0.0;  ///< skip this much of the bag's start (e.g. MARS-LVIG hover)
   double duration_s = 0.0;    ///< process at most this long (0: all)
   int threads = 2;            ///< worker threads (TBB)
+  bool overlap_extraction = true;  ///< extract image features while the LiDAR update of the same stamp runs
 };
 template <class V>
 void fields(V& v, RunOptions& c) {
   v("start_skip_s", c.start_skip_s, "skip this many seconds at the start of the bag");
   v("duration_s", c.duration_s, "process at most this many seconds (0: all)");
   v("threads", c.threads, "worker threads");
+  v("overlap_extraction", c.overlap_extraction,
+    "extract image features concurrently with the LiDAR update of the same stamp (same result either way)");
 }
 
 struct Config {
@@ -46,6 +50,7 @@ struct Config {
   vio::VioConfig vio;
   features::FeaturesConfig features;
   hybrid::HybridConfig hybrid;
+  glue::GlueConfig glue;
 };
 template <class V>
 void fields(V& v, Config& c) {
@@ -57,6 +62,7 @@ void fields(V& v, Config& c) {
   v("vio", c.vio, "");
   v("features", c.features, "");
   v("hybrid", c.hybrid, "");
+  v("glue", c.glue, "");
 }
 
 /// Loads a config file with `--set key=value` overrides applied (throws kConfig).
