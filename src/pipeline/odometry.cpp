@@ -36,6 +36,9 @@ struct Odometry::Impl {
         threads(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(std::max(1, c.run.threads))),
         lio(c.lio, c.sensors),
         use_camera(c.frontend != Frontend::kLio && !c.sensors.topics.camera.empty()) {
+    if (!(c.run.max_camera_rate_hz >= 0.0)) {
+      fail(ErrorCode::kConfig, "run.max_camera_rate_hz must be >= 0 (0: every image; got {})", c.run.max_camera_rate_hz);
+    }
     if (use_camera) visual = make_visual_updater(c);
   }
 
@@ -56,6 +59,7 @@ struct Odometry::Impl {
   TimeNs last_scan = kNever;
   TimeNs lidar_covered = kNever;  ///< every return up to here has arrived
   TimeNs last_step = kNever;
+  TimeNs last_image_used = kNever;  ///< stamp of the last image queued for a camera step
   std::deque<TimeNs> scan_ends;  ///< LIO-only step times
   std::deque<ImageFrame> images;
   std::vector<lio::RawPoint> pending, keep, step_points;
@@ -100,6 +104,11 @@ void Odometry::Impl::on_image(const ImageFrame& image) {
   if (!use_camera || !lio.initialized()) return;
   if (image.stamp <= std::max(last_step, lio.state().stamp)) return;  // late image: the filter is past it
   if (!images.empty() && image.stamp <= images.back().stamp) return;
+  if (config.run.max_camera_rate_hz > 0.0 && last_image_used != kNever &&
+      to_seconds(image.stamp - last_image_used) < 0.9 / config.run.max_camera_rate_hz) {
+    return;  // thinned to run.max_camera_rate_hz (10 % jitter tolerated)
+  }
+  last_image_used = image.stamp;
   images.push_back(image);
 }
 

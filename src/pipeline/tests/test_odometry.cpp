@@ -138,6 +138,46 @@ TEST(Odometry, EmptyScansAndImuGapsKeepPredicting) {
   EXPECT_EQ(out.frames.front().get(Column::kLioPointsEffective), 0.0);
 }
 
+// A sink that also publishes a gray image at a fixed rate, after each IMU sample past its time.
+struct FeedWithImages : Feed {
+  double rate_hz;
+  TimeNs next = 0;
+  cv::Mat gray = cv::Mat(480, 640, CV_8UC1, cv::Scalar(128));
+  FeedWithImages(Odometry& o, double rate) : Feed(o), rate_hz(rate) {}
+  void imu(const ImuSample& s) override {
+    Feed::imu(s);
+    while (next <= s.stamp) {
+      if (next > 0) odom.push(ImageFrame{next, gray});
+      next += static_cast<TimeNs>(1e9 / rate_hz);
+    }
+  }
+};
+
+TEST(Odometry, MaxCameraRateThinsTheImages) {
+  for (const double max_rate : {0.0, 10.0}) {
+    lio::testing::WorldOptions wo = noisy_world();
+    lio::testing::SyntheticWorld world(wo);
+    Config c = lio_config(wo);
+    c.frontend = Frontend::kSd;
+    c.sensors.topics.camera = "/camera";
+    c.run.max_camera_rate_hz = max_rate;
+    Collect out;
+    Odometry odom(c, out);
+    FeedWithImages feed(odom, 20.0);
+    lio::testing::play(world, 3.0, feed);
+    odom.finish();
+    int camera_steps = 0;
+    for (const FrameStats& f : out.frames) camera_steps += f.kind == StepKind::kCamera ? 1 : 0;
+    // About 3 s of images after the static initialisation, at 20 or 10 Hz.
+    if (max_rate == 0.0) {
+      EXPECT_GT(camera_steps, 40) << "every image is a step";
+    } else {
+      EXPECT_GT(camera_steps, 20);
+      EXPECT_LE(camera_steps, 31) << "at most 10 images per second";
+    }
+  }
+}
+
 TEST(Odometry, UnbuiltFrontendIsAClearConfigError) {
   Collect out;
   Config c;

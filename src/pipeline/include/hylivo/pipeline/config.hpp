@@ -31,6 +31,7 @@ struct RunOptions {
   double duration_s = 0.0;    ///< process at most this long (0: all)
   int threads = 2;            ///< worker threads (TBB)
   bool overlap_extraction = true;  ///< extract image features while the LiDAR update of the same stamp runs
+  double max_camera_rate_hz = 0.0;  ///< use at most this many images per second (0: every image)
 };
 template <class V>
 void fields(V& v, RunOptions& c) {
@@ -39,6 +40,8 @@ void fields(V& v, RunOptions& c) {
   v("threads", c.threads, "worker threads");
   v("overlap_extraction", c.overlap_extraction,
     "extract image features concurrently with the LiDAR update of the same stamp (same result either way)");
+  v("max_camera_rate_hz", c.max_camera_rate_hz,
+    "use at most this many images per second, e.g. 10 for a learned front-end on a CPU (0: every image)");
 }
 
 struct Config {
