@@ -17,7 +17,7 @@ namespace hylivo::cli {
 namespace {
 
 struct EvalArgs {
-  std::string gt, est, gt_format = "tum", align = "se3", json, rpe_unit = "m";
+  std::string gt, est, gt_format = "tum", align = "se3", json, rpe_unit = "m", errors;
   double max_dt = 0.01;
   double rpe_delta = 0.0;
 };
@@ -49,6 +49,17 @@ void run_eval(const EvalArgs& a) {
   fmt::print("APE translation after {} alignment ({} of {} estimated poses associated)\n", a.align, ape.stats.n,
              est.size());
   print_stats("APE translation", "m", ape.stats);
+  if (!a.errors.empty()) {
+    // Per associated pose: where the estimate is wrong, not only by how much.
+    std::ofstream out(a.errors);
+    out << "stamp_s,error_m,dx_m,dy_m,dz_m,yaw_error_deg\n";
+    for (std::size_t i = 0; i < ape.errors.size(); ++i) {
+      const Eigen::Vector3d d = ape.est_aligned[i].p_world_body - ape.ref[i].p_world_body;
+      out << fmt::format("{:.9f},{:.6f},{:.6f},{:.6f},{:.6f},{:.4f}\n", to_seconds(ape.ref[i].stamp), ape.errors[i],
+                         d.x(), d.y(), d.z(), ape.yaw_errors_deg[i]);
+    }
+    if (!out) fail(ErrorCode::kIo, "cannot write '{}'; check the folder exists and is writable", a.errors);
+  }
   if (a.rpe_delta > 0.0) {
     const eval::RpeOptions rpe_options{a.rpe_delta, eval::parse_delta_unit(a.rpe_unit), a.max_dt};
     const eval::RpeResult rpe = eval::compute_rpe(ref, est, rpe_options);
@@ -73,6 +84,9 @@ void setup_eval(CLI::App& sub) {
   sub.add_option("--est", args->est, "estimated trajectory (TUM)")->required();
   sub.add_option("--gt-format", args->gt_format, "tum, newer_college or subt_mrs")->capture_default_str();
   sub.add_option("--align", args->align, "se3, sim3, origin or none")->capture_default_str();
+  sub.add_option("--errors", args->errors,
+                 "also write the error of every associated pose as CSV (stamp_s, error_m, dx/dy/dz_m after "
+                 "alignment, yaw_error_deg)");
   sub.add_option("--max-dt", args->max_dt, "association window (s)")->capture_default_str();
   sub.add_option("--json", args->json, "also write the results as JSON to FILE");
   sub.add_option("--rpe-delta", args->rpe_delta, "also compute RPE over this delta (0: off)");
