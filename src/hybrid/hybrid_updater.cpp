@@ -262,6 +262,7 @@ void HybridUpdater::update(const ImageFrame& image, const lio::LidarFrameContext
   stats.set(Column::kVioIterations, sd_result_.iterations);
   stats.set(Column::kVioStepRejected, sd_result_.rejected_steps);
   stats.set(Column::kExposureInv, state.inv_exposure);
+  stats.set(Column::kHybridOutcome, static_cast<double>(info_.outcome));
   std::swap(previous_, current_);
   std::swap(previous_anchor_, current_anchor_);
   // VIO time of the frame, feature extraction included wherever it ran.

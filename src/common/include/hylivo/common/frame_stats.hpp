@@ -56,7 +56,8 @@ namespace hylivo {
   X(kInlierMatches,          "inlier_matches")                                           \
   X(kFeatureExtractionMs,    "feature_extraction_ms")                                    \
   X(kMatchingMs,             "matching_ms")                                              \
-  X(kGeometricValidationMs,  "geometric_validation_ms")
+  X(kGeometricValidationMs,  "geometric_validation_ms")                                  \
+  X(kHybridOutcome,          "hybrid_outcome")
 // clang-format on
 
 enum class Column : std::size_t {

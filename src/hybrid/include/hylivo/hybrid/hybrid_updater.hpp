@@ -36,6 +36,8 @@
 namespace hylivo::hybrid {
 
 /// Why the photometric update of a frame was or was not applied.
+/// What the camera step did; written to frames.csv as `hybrid_outcome` (the
+/// numeric value, in this order from 0).
 enum class UpdateOutcome {
   kApplied,               ///< photometric update on the inliers' patches
   kFallbackSd,            ///< too few inliers; sparse-direct candidates used (hybrid.fallback_to_sd)
