@@ -9,8 +9,8 @@ hylivo_test(hybrid
 
 # End to end through the simulator, the bag reader and the pipeline: modules
 # above this one, used by this test only (linked by name at generate time).
-# Opt-in (-DHYLIVO_HYBRID_E2E=ON) until the integrated build has run it.
-option(HYLIVO_HYBRID_E2E "Build the hybrid end-to-end test (simulator + pipeline)" OFF)
+# Every configuration end to end on a short simulation (about 1 min on 2 cores; -DHYLIVO_HYBRID_E2E=OFF skips it).
+option(HYLIVO_HYBRID_E2E "Build the hybrid end-to-end test (simulator + pipeline)" ON)
 if(HYLIVO_HYBRID_E2E AND EXISTS ${PROJECT_SOURCE_DIR}/src/sim/CMakeLists.txt
    AND EXISTS ${PROJECT_SOURCE_DIR}/src/pipeline/CMakeLists.txt AND EXISTS ${PROJECT_SOURCE_DIR}/src/eval/CMakeLists.txt)
   hylivo_test(hybrid_e2e
