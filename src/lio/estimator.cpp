@@ -36,6 +36,9 @@ void check_config(const LioConfig& c) {
   if (c.init_imu_samples < 1) {
     fail(ErrorCode::kConfig, "lio.init_imu_samples must be >= 1 (got {})", c.init_imu_samples);
   }
+  if (!(c.point_variance_scale > 0.0)) {
+    fail(ErrorCode::kConfig, "lio.point_variance_scale must be > 0 (got {})", c.point_variance_scale);
+  }
   if (!(c.gate_min_sigma_m >= 0.0)) {
     fail(ErrorCode::kConfig, "lio.gate_min_sigma_m must be >= 0 (got {})", c.gate_min_sigma_m);
   }
@@ -82,6 +85,7 @@ LioEstimator::LioEstimator(const LioConfig& config, const SensorConfig& sensors)
       map_(map_options(config)) {
   check_config(config);
   measurement_.set_gate_min_sigma(config.gate_min_sigma_m);
+  measurement_.set_variance_scale(config.point_variance_scale);
 }
 
 LioEstimator::~LioEstimator() = default;

@@ -55,7 +55,7 @@ void LidarMeasurement::evaluate_point(const State& x, const VoxelMap& map, doubl
   const PlaneResidual pr = plane_residual(*m.plane, pw, cov_meas);
   if (!(pr.variance > 0.0)) return;
   const PointResidual res = point_to_plane(x, pb, *m.plane);
-  const double w = 1.0 / pr.variance;
+  const double w = 1.0 / (variance_scale_ * pr.variance);
   c.HtH.noalias() += res.H.transpose() * (w * res.H);
   c.Htz.noalias() += res.H.transpose() * (-w * res.r);
   c.cost += w * res.r * res.r;

@@ -17,6 +17,7 @@ struct LioConfig {
   double plane_threshold = 0.01;  ///< smallest eigenvalue bound for a plane
   double sigma_num = 3.0;         ///< residual gating in sigmas
   double gate_min_sigma_m = 0.02; ///< lower bound of the σ used for gating (unmodelled prediction/map error)
+  double point_variance_scale = 100.0;  ///< multiplies the residual variances in the update weights
   int max_iterations = 5;         ///< iterated update
   double converge_rot_deg = 0.01; ///< stop when the rotation increment is below this
   double converge_pos_m = 0.0015; ///< ... and the translation increment below this
@@ -41,6 +42,9 @@ void fields(V& v, LioConfig& c) {
   v("sigma_num", c.sigma_num, "residual gate in sigmas");
   v("gate_min_sigma_m", c.gate_min_sigma_m,
     "lower bound of the residual sigma used for gating (m); covers prediction, undistortion and map errors");
+  v("point_variance_scale", c.point_variance_scale,
+    "multiplies every point-to-plane residual variance in the update weights (points share plane and "
+    "undistortion errors; see src/lio/README.md)");
   v("max_iterations", c.max_iterations, "iterations of the iterated update");
   v("converge_rot_deg", c.converge_rot_deg, "rotation increment for convergence (deg)");
   v("converge_pos_m", c.converge_pos_m, "translation increment for convergence (m)");

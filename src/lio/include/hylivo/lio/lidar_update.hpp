@@ -38,6 +38,10 @@ class LidarMeasurement {
   /// gate narrower than those truncates the residuals towards the prior and
   /// the estimate drifts with it.
   void set_gate_min_sigma(double sigma_m) { gate_floor_var_ = sigma_m * sigma_m; }
+  /// Multiplies every residual variance in the weights (not in the gate):
+  /// points on one plane share its error and the scan's undistortion error,
+  /// so weighting them as independent over-states the LiDAR information.
+  void set_variance_scale(double scale) { variance_scale_ = scale; }
   /// The MeasurementModel: associates and fills the normal equations at x.
   bool operator()(const State& x, const VoxelMap& map, double sigma_num, NormalEquations& eq);
 
@@ -65,6 +69,7 @@ class LidarMeasurement {
   std::vector<VoxelMap::MatchCache> cache_;
   std::vector<Chunk> chunks_;
   double gate_floor_var_ = 0.0;
+  double variance_scale_ = 1.0;
   Matrix6d info_ = Matrix6d::Zero();
 };
 
