@@ -31,6 +31,7 @@ void check_config(const VioConfig& c) {
   if (c.grid_divisor < 1) fail(ErrorCode::kConfig, "vio.grid_divisor must be positive (got {})", c.grid_divisor);
   if (c.max_iterations < 1) fail(ErrorCode::kConfig, "vio.max_iterations must be positive");
   if (!(c.img_point_cov > 0.0)) fail(ErrorCode::kConfig, "vio.img_point_cov must be positive");
+  if (!(c.patch_variance_scale > 0.0)) fail(ErrorCode::kConfig, "vio.patch_variance_scale must be positive");
   if (c.evict_every_frames < 1) fail(ErrorCode::kConfig, "vio.evict_every_frames must be positive");
 }
 
@@ -146,7 +147,7 @@ SparseDirectResult SparseDirectUpdater::update_on(std::span<const PatchTarget> t
   SparseDirectResult result;
   if (targets.empty()) return result;
   LevelModel ctx{&camera_, &pyramid_, &extrinsics_, targets,
-                 PhotometricOptions{config_.img_point_cov, config_.exposure_estimation}};
+                 PhotometricOptions{config_.img_point_cov * config_.patch_variance_scale, config_.exposure_estimation}};
   LevelModel* model_ctx = &ctx;
   const lio::MeasurementModel model = [model_ctx](const lio::State& x, lio::NormalEquations& eq) {
     model_ctx->used = accumulate_level(*model_ctx->camera, *model_ctx->pyramid, *model_ctx->extrinsics,

@@ -8,7 +8,8 @@ struct VioConfig {
   int patch_size = 8;                 ///< patch edge in pixels
   int pyramid_levels = 4;             ///< coarse-to-fine levels
   int max_iterations = 5;             ///< per level
-  double img_point_cov = 100.0;       ///< photometric measurement noise
+  double img_point_cov = 100.0;       ///< photometric measurement noise (FAST-LIVO2's value)
+  double patch_variance_scale = 100.0;  ///< multiplies img_point_cov in the update (as lio.point_variance_scale)
   double outlier_threshold = 1000.0;  ///< reject a point above this squared error per pixel·64
   double occlusion_depth_jump_m = 0.5;
   double visual_voxel_size_m = 0.5;
@@ -34,6 +35,9 @@ void fields(V& v, VioConfig& c) {
   v("pyramid_levels", c.pyramid_levels, "pyramid levels (coarse to fine)");
   v("max_iterations", c.max_iterations, "iterations per pyramid level");
   v("img_point_cov", c.img_point_cov, "photometric noise variance");
+  v("patch_variance_scale", c.patch_variance_scale,
+    "multiplies img_point_cov in the update: the pixels of a patch share errors; kept equal to "
+    "lio.point_variance_scale so that camera and LiDAR keep FAST-LIVO2's balance");
   v("outlier_threshold", c.outlier_threshold, "patch error rejection threshold (per pixel x 64)");
   v("occlusion_depth_jump_m", c.occlusion_depth_jump_m, "depth jump that marks an occlusion (m)");
   v("visual_voxel_size_m", c.visual_voxel_size_m, "voxel edge of the visual map (m)");
