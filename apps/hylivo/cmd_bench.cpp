@@ -20,10 +20,7 @@ void run_bench(const BenchArgs& a) {
   const bench::Plan plan = bench::plan_from_argument(a.plan);
   bench::RunnerOptions options;
   options.force = a.force;
-  options.progress = [](const std::string& line) {
-    fmt::print("{}\n", line);
-    std::fflush(stdout);
-  };
+  options.progress = bench::print_progress;
   const bench::BenchReport r = bench::run_and_report(plan, a.out, options);
   std::size_t ok = 0, failed = 0, skipped = 0;
   for (const auto& run : r.result.runs) {

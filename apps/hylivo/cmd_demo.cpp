@@ -1,7 +1,6 @@
 // hylivo demo: the main job on the embedded simulated default. Simulates the
 // demo sequence, runs every configuration whose models are available,
 // evaluates, prints the accuracy table and writes the HTML report.
-#include <cstdio>
 #include <string>
 
 #include <fmt/format.h>
@@ -28,10 +27,7 @@ void run_demo(const DemoArgs& a) {
              plan.sequences.front().name, plan.configurations.size(), a.out);
   bench::RunnerOptions options;
   options.force = a.force;
-  options.progress = [](const std::string& line) {
-    fmt::print("{}\n", line);
-    std::fflush(stdout);
-  };
+  options.progress = bench::print_progress;
   const bench::BenchReport r = bench::run_and_report(plan, a.out, options);
   fmt::print("\nAPE translation after SE(3) alignment (m):\n{}\n", r.tables.accuracy_markdown);
   for (const auto& run : r.result.runs) {

@@ -1,5 +1,6 @@
 #include <hylivo/bench/runner.hpp>
 
+#include <cstdio>
 #include <fstream>
 #include <optional>
 
@@ -11,6 +12,12 @@
 #include <hylivo/io/trajectory_io.hpp>
 
 namespace hylivo::bench {
+
+void print_progress(const std::string& line) {
+  std::fputs(line.c_str(), stdout);
+  std::fputc('\n', stdout);
+  std::fflush(stdout);
+}
 namespace fs = std::filesystem;
 namespace {
 

@@ -21,6 +21,10 @@ struct RunnerOptions {
   std::function<void(const std::string&)> progress;  ///< one line per event (null: silent)
 };
 
+/// A RunnerOptions::progress that prints each line on stdout at once (flushed,
+/// so that a long run shows where it is): the CLI's bench and demo.
+void print_progress(const std::string& line);
+
 struct RunOutcome {
   std::string sequence;
   std::string configuration;
