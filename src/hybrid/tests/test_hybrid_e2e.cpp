@@ -6,6 +6,9 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <string>
+
+#include <unistd.h>
 
 #include <gtest/gtest.h>
 
@@ -39,7 +42,12 @@ struct RunResult {
 
 class HybridEndToEnd : public ::testing::TestWithParam<pipeline::Frontend> {
  protected:
-  static fs::path dir() { return fs::path(HYLIVO_BINARY_DIR) / "hybrid_e2e" / "steady"; }
+  // One folder per process: ctest runs each configuration in its own process,
+  // in parallel, and each simulates the sequence in SetUpTestSuite (a shared
+  // folder was rewritten while another process read it).
+  static fs::path dir() {
+    return fs::path(HYLIVO_BINARY_DIR) / "hybrid_e2e" / ("steady-" + std::to_string(::getpid()));
+  }
 
   static void SetUpTestSuite() {
     fs::remove_all(dir());
@@ -50,6 +58,11 @@ class HybridEndToEnd : public ::testing::TestWithParam<pipeline::Frontend> {
     o.overrides = {"camera.rate_hz=10"};
     sim::simulate(o, dir());
     lio_ = run(pipeline::Frontend::kLio);
+  }
+
+  static void TearDownTestSuite() {
+    std::error_code ignored;
+    fs::remove_all(dir(), ignored);
   }
 
   static RunResult run(pipeline::Frontend frontend) {
