@@ -9,7 +9,9 @@ struct VioConfig {
   int pyramid_levels = 4;             ///< coarse-to-fine levels
   int max_iterations = 5;             ///< per level
   double img_point_cov = 100.0;       ///< photometric measurement noise (FAST-LIVO2's value)
-  double patch_variance_scale = 100.0;  ///< multiplies img_point_cov in the update (as lio.point_variance_scale)
+  /// Multiplies img_point_cov in the update. 1000 (10x lio.point_variance_scale): at 100 (FAST-LIVO2's
+  /// camera/LiDAR balance) the camera was over-confident; see src/vio/README.md for the measurements.
+  double patch_variance_scale = 1000.0;
   double outlier_threshold = 1000.0;  ///< reject a point above this squared error per pixel·64
   double occlusion_depth_jump_m = 0.5;
   double visual_voxel_size_m = 0.5;
@@ -36,8 +38,9 @@ void fields(V& v, VioConfig& c) {
   v("max_iterations", c.max_iterations, "iterations per pyramid level");
   v("img_point_cov", c.img_point_cov, "photometric noise variance");
   v("patch_variance_scale", c.patch_variance_scale,
-    "multiplies img_point_cov in the update: the pixels of a patch share errors; kept equal to "
-    "lio.point_variance_scale so that camera and LiDAR keep FAST-LIVO2's balance");
+    "multiplies img_point_cov in the update: the pixels of a patch (and its pyramid levels) share errors; "
+    "100 keeps FAST-LIVO2's camera/LiDAR balance (with lio.point_variance_scale 100), which was measured "
+    "over-confident (src/vio/README.md)");
   v("outlier_threshold", c.outlier_threshold, "patch error rejection threshold (per pixel x 64)");
   v("occlusion_depth_jump_m", c.occlusion_depth_jump_m, "depth jump that marks an occlusion (m)");
   v("visual_voxel_size_m", c.visual_voxel_size_m, "voxel edge of the visual map (m)");
