@@ -8,6 +8,7 @@
 #include <Eigen/Cholesky>
 
 #include <hylivo/common/error.hpp>
+#include <hylivo/common/so3.hpp>
 #include <hylivo/common/timer.hpp>
 #include <hylivo/features/pairs.hpp>
 #include <hylivo/features/registry.hpp>
@@ -31,6 +32,9 @@ void check_config(const HybridConfig& c) {
   if (c.lidar_window_px < 1 || c.lidar_window_px % 2 == 0) {
     fail(ErrorCode::kConfig, "hybrid.lidar_window_px must be a positive odd number (got {}; the paper uses 3)",
          c.lidar_window_px);
+  }
+  if (!(c.reprojection_sigma_px >= 0.0)) {
+    fail(ErrorCode::kConfig, "hybrid.reprojection_sigma_px must be >= 0 (got {}; 0 turns it off)", c.reprojection_sigma_px);
   }
   if (c.min_inliers < 3) fail(ErrorCode::kConfig, "hybrid.min_inliers must be >= 3 (got {})", c.min_inliers);
   if (c.max_map_points < 0) fail(ErrorCode::kConfig, "hybrid.max_map_points must be >= 0");
@@ -200,6 +204,38 @@ bool HybridUpdater::reject_update(const lio::State& prior, const lio::State& pos
   return false;
 }
 
+void HybridUpdater::geometric_update(lio::State& state) const {
+  const vio::CameraExtrinsics& e = sd_.extrinsics();
+  const double fx = sd_.camera().fx(), fy = sd_.camera().fy();
+  const double w = 1.0 / (config_.reprojection_sigma_px * config_.reprojection_sigma_px);
+  const lio::MeasurementModel model = [&](const lio::State& x, lio::NormalEquations& eq) {
+    int used = 0;
+    for (std::size_t i = 0; i < correspondences_.size(); ++i) {
+      if (corr_inlier_[i] == 0) continue;
+      const Eigen::Vector3d p_imu = x.R_world_imu.transpose() * (corr_points_[i] - x.p_world_imu);
+      const Eigen::Vector3d pc = e.R_cam_imu * p_imu + e.t_cam_imu;
+      if (pc.z() < 0.05) continue;
+      const double iz = 1.0 / pc.z();
+      const Eigen::Vector2d r(fx * (pc.x() * iz - corr_normalized_[i].x()), fy * (pc.y() * iz - corr_normalized_[i].y()));
+      Eigen::Matrix<double, 2, 3> dproj;
+      dproj << fx * iz, 0.0, -fx * pc.x() * iz * iz, 0.0, fy * iz, -fy * pc.y() * iz * iz;
+      const Eigen::Matrix<double, 2, 3> J_cam = dproj * e.R_cam_imu;
+      Eigen::Matrix<double, 2, 6> J;
+      J.leftCols<3>() = J_cam * so3::hat(p_imu);
+      J.rightCols<3>() = -J_cam * x.R_world_imu.transpose();
+      eq.HtRinvH.block<6, 6>(lio::kRot, lio::kRot).noalias() += w * (J.transpose() * J);
+      eq.HtRinvz.segment<6>(lio::kRot).noalias() -= w * (J.transpose() * r);
+      eq.cost += w * r.squaredNorm();
+      eq.count += 2;
+      ++used;
+    }
+    return used > 0;
+  };
+  lio::IteratedUpdateOptions options;
+  options.max_iterations = 4;
+  lio::iterated_update(state, model, options);
+}
+
 void HybridUpdater::photometric_update(std::span<const vio::PatchTarget> in_view, lio::State& state) {
   const int needed = std::max(config_.min_inliers,
                               static_cast<int>(std::ceil(config_.min_inlier_ratio * info_.correspondences)));
@@ -211,9 +247,10 @@ void HybridUpdater::photometric_update(std::span<const vio::PatchTarget> in_view
     info_.outcome = UpdateOutcome::kNoPatches;
   } else {
     const lio::State prior = state;
+    if (config_.reprojection_sigma_px > 0.0) geometric_update(state);
     const vio::SparseDirectResult r = sd_.update_on(targets_, state);
-    info_.outcome = r.updated ? UpdateOutcome::kApplied : UpdateOutcome::kNoPatches;
-    if (r.updated && reject_update(prior, state, true)) state = prior;
+    info_.outcome = r.updated || config_.reprojection_sigma_px > 0.0 ? UpdateOutcome::kApplied : UpdateOutcome::kNoPatches;
+    if (info_.outcome == UpdateOutcome::kApplied && reject_update(prior, state, true)) state = prior;
     sd_result_ = r;
   }
   if (info_.outcome != UpdateOutcome::kApplied && config_.fallback_to_sd && !in_view.empty()) {

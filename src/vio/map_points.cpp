@@ -29,11 +29,21 @@ void SparseDirectUpdater::maintain_map(const lio::State& state) {
   }
 }
 
-int SparseDirectUpdater::generate(const lio::LidarFrameContext& lidar, const lio::State& state) {
+int SparseDirectUpdater::generate(const lio::LidarFrameContext& lidar, const lio::State& lidar_state,
+                                  const lio::State& state) {
   if (lidar.points_world == nullptr || lidar.normals_world == nullptr || lidar.on_plane == nullptr) return 0;
+  // World points of the LiDAR posterior moved by the camera update: p' = R_m p + t_m.
+  Eigen::Matrix3d R_m = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d t_m = Eigen::Vector3d::Zero();
+  if (config_.anchor_on_camera_pose) {
+    R_m = state.R_world_imu * lidar_state.R_world_imu.transpose();
+    t_m = state.p_world_imu - R_m * lidar_state.p_world_imu;
+  }
   Eigen::Matrix3d R;
   Eigen::Vector3d t;
   camera_pose(state, R, t);
+  const Eigen::Matrix3d R_cam_lidar_world = R * R_m;
+  const Eigen::Vector3d t_cam_lidar_world = R * t_m + t;
   std::fill(cell_score_.begin(), cell_score_.end(), -1.F);
   std::fill(cell_lidar_.begin(), cell_lidar_.end(), -1);
   const cv::Mat& img = pyramid_.level(0);
@@ -41,7 +51,10 @@ int SparseDirectUpdater::generate(const lio::LidarFrameContext& lidar, const lio
   for (std::size_t i = 0; i < points.size(); ++i) {
     if ((*lidar.on_plane)[i] == 0) continue;
     Eigen::Vector2d uv;
-    if (!camera_.project(R * points[i] + t, uv) || !camera_.in_image(uv, config_.border_px)) continue;
+    if (!camera_.project(R_cam_lidar_world * points[i] + t_cam_lidar_world, uv) ||
+        !camera_.in_image(uv, config_.border_px)) {
+      continue;
+    }
     const auto c = static_cast<std::size_t>(cell_of(uv));
     if (cell_occupied_[c] != 0) continue;
     const float score = shi_tomasi_score(img, static_cast<int>(std::lround(uv.x())), static_cast<int>(std::lround(uv.y())));
@@ -55,7 +68,7 @@ int SparseDirectUpdater::generate(const lio::LidarFrameContext& lidar, const lio
     const int i = cell_lidar_[c];
     if (i < 0 || cell_score_[c] < config_.min_shi_tomasi) continue;
     const auto k = static_cast<std::size_t>(i);
-    if (add_map_point(points[k], (*lidar.normals_world)[k], state) >= 0) {
+    if (add_map_point(R_m * points[k] + t_m, R_m * (*lidar.normals_world)[k], state) >= 0) {
       cell_occupied_[c] = 1;
       ++added;
     }

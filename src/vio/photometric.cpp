@@ -1,7 +1,10 @@
 #include <hylivo/vio/photometric.hpp>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
+
+#include <Eigen/Cholesky>
 
 #include <hylivo/common/so3.hpp>
 
@@ -88,6 +91,101 @@ bool patch_residuals(const Camera& camera, const ImagePyramid& pyramid, const Ca
   return true;
 }
 
+namespace {
+
+/// Global model (FAST-LIVO2): moments over one patch of the per-pixel Jacobian factors
+/// a_i = (∂I/∂u, ∂I/∂v, I) (the state enters through blockdiag(τ J_pose, 1)) and the residual r_i.
+struct GlobalMoments {
+  float gxx = 0.F, gxy = 0.F, gyy = 0.F, gxI = 0.F, gyI = 0.F, II = 0.F;
+  float gxr = 0.F, gyr = 0.F, Ir = 0.F, rr = 0.F;
+};
+
+/// The patch's normal equations in a: A = Σ a aᵀ, c = Σ a r, rr = Σ r².
+void global_equations(const PaddedPatch& padded, const float* ref, float tau, float tau_ref, Eigen::Matrix3d& A,
+                      Eigen::Vector3d& c, double& rr) {
+  GlobalMoments m;
+  for (int y = 0; y < kPatchSize; ++y) {
+    for (int xx = 0; xx < kPatchSize; ++xx) {
+      const PixelSample s = at(padded, xx, y);
+      const float r = tau * s.value - tau_ref * ref[y * kPatchSize + xx];
+      m.gxx += s.gx * s.gx;
+      m.gxy += s.gx * s.gy;
+      m.gyy += s.gy * s.gy;
+      m.gxI += s.gx * s.value;
+      m.gyI += s.gy * s.value;
+      m.II += s.value * s.value;
+      m.gxr += s.gx * r;
+      m.gyr += s.gy * r;
+      m.Ir += s.value * r;
+      m.rr += r * r;
+    }
+  }
+  A << m.gxx, m.gxy, m.gxI, m.gxy, m.gyy, m.gyI, m.gxI, m.gyI, m.II;
+  c << m.gxr, m.gyr, m.Ir;
+  rr = m.rr;
+}
+
+/// Nuisance columns of pixel (x, y) (sign dropped: it cancels in the Schur complement):
+/// gain τ_ref P, the gain's ramps across the patch τ_ref P·dx, τ_ref P·dy, and the offset 1.
+constexpr int kMaxNuisance = 4;
+using Nuisance = Eigen::Matrix<double, kMaxNuisance, 1>;
+
+int nuisance_count(PatchBrightness model) {
+  switch (model) {
+    case PatchBrightness::kGlobal: return 0;
+    case PatchBrightness::kGain: return 1;
+    case PatchBrightness::kAffine: return 2;
+    case PatchBrightness::kRamp: return 4;
+  }
+  return 0;
+}
+
+/// The same with the per-patch brightness nuisances eliminated (Schur complement), in double: the
+/// complement subtracts nearly equal sums.
+void nuisance_equations(const PaddedPatch& padded, const float* ref, float tau, float tau_ref,
+                        PatchBrightness model, Eigen::Matrix3d& A, Eigen::Vector3d& c, double& rr) {
+  // Order of the nuisances: gain, offset, ramp x, ramp y (the first k are used).
+  constexpr int kDim = 3 + kMaxNuisance + 1;  // a, n, r
+  Eigen::Matrix<double, kDim, kDim> M = Eigen::Matrix<double, kDim, kDim>::Zero();
+  Eigen::Matrix<double, kDim, 1> v;
+  constexpr double kHalf = 0.5 * (kPatchSize - 1);
+  for (int y = 0; y < kPatchSize; ++y) {
+    for (int xx = 0; xx < kPatchSize; ++xx) {
+      const PixelSample s = at(padded, xx, y);
+      const double p = static_cast<double>(tau_ref) * ref[y * kPatchSize + xx];
+      v << s.gx, s.gy, s.value, p, 1.0, p * (xx - kHalf) / kHalf, p * (y - kHalf) / kHalf,
+          static_cast<double>(tau) * s.value - p;
+      M.selfadjointView<Eigen::Upper>().rankUpdate(v);
+    }
+  }
+  M.triangularView<Eigen::StrictlyLower>() = M.transpose();
+  const int k = nuisance_count(model);
+  const Eigen::Matrix3d Aa = M.topLeftCorner<3, 3>();
+  const Eigen::Vector3d ca = M.block<3, 1>(0, kDim - 1);
+  const double r2 = M(kDim - 1, kDim - 1);
+  Eigen::Matrix<double, kMaxNuisance, kMaxNuisance> N = M.block<kMaxNuisance, kMaxNuisance>(3, 3);
+  Eigen::Matrix<double, 3, kMaxNuisance> K = M.block<3, kMaxNuisance>(0, 3);
+  Nuisance q = M.block<kMaxNuisance, 1>(3, kDim - 1);
+  // Unused nuisances: identity rows, no coupling.
+  for (int j = k; j < kMaxNuisance; ++j) {
+    N.row(j).setZero();
+    N.col(j).setZero();
+    N(j, j) = 1.0;
+    K.col(j).setZero();
+    q(j) = 0.0;
+  }
+  // A tiny relative ridge keeps a flat reference patch (gain and offset collinear) solvable; it must stay far
+  // below the complement's cancellation (Σ r² can exceed the reduced cost by 10⁴).
+  N.diagonal().array() *= 1.0 + 1e-12;
+  N.diagonal().array() += 1e-12;
+  const Eigen::LDLT<Eigen::Matrix<double, kMaxNuisance, kMaxNuisance>> ldlt(N);
+  A = Aa - K * ldlt.solve(K.transpose());
+  c = ca - K * ldlt.solve(q);
+  rr = std::max(r2 - q.dot(ldlt.solve(q)), 0.0);
+}
+
+}  // namespace
+
 int accumulate_level(const Camera& camera, const ImagePyramid& pyramid, const CameraExtrinsics& extrinsics,
                      std::span<const PatchTarget> targets, int level, const lio::State& x,
                      const PhotometricOptions& options, lio::NormalEquations& eq) {
@@ -102,38 +200,25 @@ int accumulate_level(const Camera& camera, const ImagePyramid& pyramid, const Ca
     const float* ref = t.ref_patch.data() + static_cast<std::ptrdiff_t>(level) * kPatchArea;
     const auto tau_ref = static_cast<float>(t.inv_exposure_ref);
     const auto tau_f = static_cast<float>(tau);
-    // Moments of (∇I, I, r) over the patch.
-    float gxx = 0.F, gxy = 0.F, gyy = 0.F, gxI = 0.F, gyI = 0.F, II = 0.F;
-    float gxr = 0.F, gyr = 0.F, Ir = 0.F, rr = 0.F;
     PaddedPatch padded;
     sample_padded(img, c, padded);
-    for (int y = 0; y < kPatchSize; ++y) {
-      for (int xx = 0; xx < kPatchSize; ++xx) {
-        const PixelSample s = at(padded, xx, y);
-        const float r = tau_f * s.value - tau_ref * ref[y * kPatchSize + xx];
-        gxx += s.gx * s.gx;
-        gxy += s.gx * s.gy;
-        gyy += s.gy * s.gy;
-        gxI += s.gx * s.value;
-        gyI += s.gy * s.value;
-        II += s.value * s.value;
-        gxr += s.gx * r;
-        gyr += s.gy * r;
-        Ir += s.value * r;
-        rr += r * r;
-      }
+    Eigen::Matrix3d A;
+    Eigen::Vector3d b;
+    double rr = 0.0;
+    if (options.brightness == PatchBrightness::kGlobal) {
+      global_equations(padded, ref, tau_f, tau_ref, A, b, rr);
+    } else {
+      nuisance_equations(padded, ref, tau_f, tau_ref, options.brightness, A, b, rr);
     }
-    Eigen::Matrix2d G;
-    G << gxx, gxy, gxy, gyy;
     const Eigen::Matrix<double, 6, 2> Jt = J_pose.transpose();
-    eq.HtRinvH.block<6, 6>(lio::kRot, lio::kRot).noalias() += (w * tau * tau) * (Jt * G * J_pose);
-    eq.HtRinvz.segment<6>(lio::kRot).noalias() -= (w * tau) * (Jt * Eigen::Vector2d(gxr, gyr));
+    eq.HtRinvH.block<6, 6>(lio::kRot, lio::kRot).noalias() += (w * tau * tau) * (Jt * A.topLeftCorner<2, 2>() * J_pose);
+    eq.HtRinvz.segment<6>(lio::kRot).noalias() -= (w * tau) * (Jt * b.head<2>());
     if (options.estimate_exposure) {
-      const Eigen::Matrix<double, 6, 1> cross = (w * tau) * (Jt * Eigen::Vector2d(gxI, gyI));
+      const Eigen::Matrix<double, 6, 1> cross = (w * tau) * (Jt * A.block<2, 1>(0, 2));
       eq.HtRinvH.block<6, 1>(lio::kRot, lio::kExp) += cross;
       eq.HtRinvH.block<1, 6>(lio::kExp, lio::kRot) += cross.transpose();
-      eq.HtRinvH(lio::kExp, lio::kExp) += w * II;
-      eq.HtRinvz(lio::kExp) -= w * Ir;
+      eq.HtRinvH(lio::kExp, lio::kExp) += w * A(2, 2);
+      eq.HtRinvz(lio::kExp) -= w * b(2);
     }
     eq.cost += w * rr;
     eq.count += kPatchArea;

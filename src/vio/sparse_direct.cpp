@@ -33,9 +33,18 @@ void check_config(const VioConfig& c) {
   if (!(c.img_point_cov > 0.0)) fail(ErrorCode::kConfig, "vio.img_point_cov must be positive");
   if (!(c.patch_variance_scale > 0.0)) fail(ErrorCode::kConfig, "vio.patch_variance_scale must be positive");
   if (c.evict_every_frames < 1) fail(ErrorCode::kConfig, "vio.evict_every_frames must be positive");
+  (void)patch_brightness(c.patch_brightness);
 }
 
 }  // namespace
+
+PatchBrightness patch_brightness(const std::string& name) {
+  if (name == "global") return PatchBrightness::kGlobal;
+  if (name == "gain") return PatchBrightness::kGain;
+  if (name == "affine") return PatchBrightness::kAffine;
+  if (name == "ramp") return PatchBrightness::kRamp;
+  fail(ErrorCode::kConfig, "vio.patch_brightness must be global, gain, affine or ramp (got '{}')", name);
+}
 
 SparseDirectUpdater::SparseDirectUpdater(const SensorConfig& sensors, const VioConfig& config)
     : config_((check_config(config), config)),
@@ -58,6 +67,7 @@ SparseDirectUpdater::SparseDirectUpdater(const SensorConfig& sensors, const VioC
   lidar_keys_.reserve(1 << 14);
   voxel_keys_.reserve(1 << 14);
   previous_keys_.reserve(cells);
+  brightness_ = patch_brightness(config_.patch_brightness);
   raw_width_ = sensors.camera.width;
   raw_height_ = sensors.camera.height;
 }
@@ -69,9 +79,10 @@ void SparseDirectUpdater::update(const ImageFrame& image, const lio::LidarFrameC
   begin_frame(image);
   const std::span<const PatchTarget> targets = retrieve(lidar, state);
   stats.set(Column::kRetrieveMs, lap.lap_ms());
+  const lio::State lidar_state = state;
   const SparseDirectResult result = update_on(targets, state);
   stats.set(Column::kJacobianUpdateMs, lap.lap_ms());
-  generate(lidar, state);
+  generate(lidar, lidar_state, state);
   stats.set(Column::kGenerateMs, lap.lap_ms());
   update_map_points(targets, state);
   maintain_map(state);
@@ -147,7 +158,8 @@ SparseDirectResult SparseDirectUpdater::update_on(std::span<const PatchTarget> t
   SparseDirectResult result;
   if (targets.empty()) return result;
   LevelModel ctx{&camera_, &pyramid_, &extrinsics_, targets,
-                 PhotometricOptions{config_.img_point_cov * config_.patch_variance_scale, config_.exposure_estimation}};
+                 PhotometricOptions{config_.img_point_cov * config_.patch_variance_scale, config_.exposure_estimation,
+                                    brightness_}};
   LevelModel* model_ctx = &ctx;
   const lio::MeasurementModel model = [model_ctx](const lio::State& x, lio::NormalEquations& eq) {
     model_ctx->used = accumulate_level(*model_ctx->camera, *model_ctx->pyramid, *model_ctx->extrinsics,

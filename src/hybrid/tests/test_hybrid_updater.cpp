@@ -2,6 +2,8 @@
 // accurate prior accurate, corrects a LiDAR-like drift along an unobserved
 // axis, does no harm on images without usable structure, and gives the same
 // result whether prepare() ran first or not.
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 
@@ -17,9 +19,9 @@ namespace {
 
 constexpr double kDt = 0.1;
 
-std::unique_ptr<HybridUpdater> make(const testing::PlaneScene& scene) {
+std::unique_ptr<HybridUpdater> make(const testing::PlaneScene& scene, const HybridConfig& config = HybridConfig{}) {
   features::FeaturesConfig fc;
-  return make_hybrid_updater("orb_hd", scene.sensors(), vio::VioConfig{}, fc, HybridConfig{});
+  return make_hybrid_updater("orb_hd", scene.sensors(), vio::VioConfig{}, fc, config);
 }
 
 struct Step {
@@ -104,6 +106,34 @@ TEST(HybridUpdater, CorrectsDriftAlongAnUnobservedAxis) {
     EXPECT_EQ(steps[k].outcome, UpdateOutcome::kApplied) << "frame " << k;
     EXPECT_LT(steps[k].error_m, 0.1 * drift) << "frame " << k << ", prior error " << steps[k].prior_error_m;
   }
+}
+
+// The reprojection update of the inliers (hybrid.reprojection_sigma_px): the same drift is corrected, to
+// within a quarter of a frame's drift (the patches alone: a tenth; a keypoint's LiDAR anchor sits up to half
+// the 3x3 window beside it, 1.7 px RMS here), and the posterior differs from the patches-only one.
+TEST(HybridUpdater, ReprojectionUpdateCorrectsDriftAlongAnUnobservedAxis) {
+  HybridConfig with;
+  with.reprojection_sigma_px = 5.0;
+  testing::PlaneScene scene_a, scene_b;
+  auto geometric = make(scene_a, with);
+  auto patches = make(scene_b);
+  const double drift = 0.02;
+  const auto a = run(*geometric, scene_a, 20, drift);
+  const auto b = run(*patches, scene_b, 20, drift);
+  double differ = 0.0;
+  for (std::size_t k = 1; k < a.size(); ++k) {
+    EXPECT_EQ(a[k].outcome, UpdateOutcome::kApplied) << "frame " << k;
+    EXPECT_LT(a[k].error_m, 0.25 * drift) << "frame " << k << ", prior error " << a[k].prior_error_m;
+    differ = std::max(differ, std::abs(a[k].error_m - b[k].error_m));
+  }
+  EXPECT_GT(differ, 1e-6);
+}
+
+TEST(HybridUpdater, NegativeReprojectionSigmaIsAConfigError) {
+  testing::PlaneScene scene;
+  HybridConfig bad;
+  bad.reprojection_sigma_px = -1.0;
+  EXPECT_THROW(make(scene, bad), Error);
 }
 
 TEST(HybridUpdater, DoesNoHarmWithoutUsableImages) {

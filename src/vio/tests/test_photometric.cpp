@@ -130,6 +130,91 @@ TEST(Photometric, MomentNormalEquationsEqualStackedJacobian) {
   }
 }
 
+/// Nuisance columns of one patch (gain, offset, ramp x, ramp y: the first `k`), as photometric.hpp defines
+/// them up to sign.
+Eigen::MatrixXd nuisance_columns(const PatchTarget& t, int level, int k) {
+  Eigen::MatrixXd N(kPatchArea, k);
+  const double half = 0.5 * (kPatchSize - 1);
+  for (int y = 0; y < kPatchSize; ++y) {
+    for (int x = 0; x < kPatchSize; ++x) {
+      const int i = y * kPatchSize + x;
+      const double p = t.inv_exposure_ref * t.ref_patch[static_cast<std::size_t>(level * kPatchArea + i)];
+      const double cols[4] = {p, 1.0, p * (x - half) / half, p * (y - half) / half};
+      for (int j = 0; j < k; ++j) N(i, j) = cols[j];
+    }
+  }
+  return N;
+}
+
+// Gain, affine and ramp: the accumulated normal equations equal the Schur complement of the stacked
+// [J N] system (the nuisances eliminated), cost included.
+TEST(Photometric, BrightnessNuisancesAreEliminatedExactly) {
+  const Fixture f;
+  const std::pair<PatchBrightness, int> models[] = {
+      {PatchBrightness::kGain, 1}, {PatchBrightness::kAffine, 2}, {PatchBrightness::kRamp, 4}};
+  for (const auto& [model, k] : models) {
+    const PhotometricOptions options{100.0, true, model};
+    for (int level = 0; level < 4; ++level) {
+      lio::NormalEquations eq;
+      ASSERT_EQ(accumulate_level(f.camera, f.pyramid, f.extrinsics, f.targets, level, f.x, options, eq),
+                static_cast<int>(f.targets.size()));
+      Eigen::Matrix<double, 7, 7> H = Eigen::Matrix<double, 7, 7>::Zero();
+      Eigen::Matrix<double, 7, 1> b = Eigen::Matrix<double, 7, 1>::Zero();
+      double cost = 0.0;
+      for (const PatchTarget& t : f.targets) {
+        Eigen::Matrix<double, kPatchArea, 1> r;
+        Eigen::Matrix<double, kPatchArea, 7> J;
+        ASSERT_TRUE(patch_residuals(f.camera, f.pyramid, f.extrinsics, t, level, f.x, r, J));
+        const Eigen::MatrixXd N = nuisance_columns(t, level, k);
+        const Eigen::MatrixXd NtN_inv = (N.transpose() * N).inverse();
+        // Residual and Jacobian with the nuisances at their optimum: projections orthogonal to N.
+        const Eigen::MatrixXd Q = Eigen::MatrixXd::Identity(kPatchArea, kPatchArea) - N * NtN_inv * N.transpose();
+        H += J.transpose() * Q * J / options.img_point_cov;
+        b -= J.transpose() * Q * r / options.img_point_cov;
+        cost += r.dot(Q * r) / options.img_point_cov;
+      }
+      EXPECT_LT((eq.HtRinvH.topLeftCorner<7, 7>() - H).norm(), 1e-6 * H.norm()) << "k " << k << " level " << level;
+      EXPECT_LT((eq.HtRinvz.head<7>() - b).norm(), 1e-5 * b.norm() + 1e-9) << "k " << k << " level " << level;
+      EXPECT_NEAR(eq.cost, cost, 1e-5 * cost + 1e-9) << "k " << k << " level " << level;
+    }
+  }
+}
+
+// A reference patch that is the current one under another light (gain 1.4, a gain ramp across the patch
+// as from a lamp's cone, offset 6): at the true pose the global model sees a large error and a pull on
+// the pose; the ramp model sees neither, and the gain model removes part of it.
+TEST(Photometric, RampModelIgnoresALampsLightAcrossThePatch) {
+  Fixture f;
+  const int level = 0;
+  for (PatchTarget& t : f.targets) {
+    Eigen::Matrix<double, kPatchArea, 1> r;
+    Eigen::Matrix<double, kPatchArea, 7> J;
+    t.inv_exposure_ref = 1.0;
+    std::fill(t.ref_patch.begin(), t.ref_patch.end(), 0.F);
+    ASSERT_TRUE(patch_residuals(f.camera, f.pyramid, f.extrinsics, t, level, f.x, r, J));
+    // r = τ I − 0 → τ I is the patch seen now.
+    for (int y = 0; y < kPatchSize; ++y) {
+      for (int x = 0; x < kPatchSize; ++x) {
+        const int i = y * kPatchSize + x;
+        const double gain = 1.4 * (1.0 + 0.15 * (x - 3.5) / 3.5 - 0.1 * (y - 3.5) / 3.5);
+        t.ref_patch[static_cast<std::size_t>(i)] = static_cast<float>((r(i) - 6.0) / gain);
+      }
+    }
+  }
+  auto pull = [&](PatchBrightness model) {
+    lio::NormalEquations eq;
+    accumulate_level(f.camera, f.pyramid, f.extrinsics, f.targets, level, f.x, PhotometricOptions{100.0, true, model}, eq);
+    return std::pair<double, double>(eq.cost, eq.HtRinvz.segment<6>(lio::kRot).norm());
+  };
+  const auto [global_cost, global_pull] = pull(PatchBrightness::kGlobal);
+  const auto [gain_cost, gain_pull] = pull(PatchBrightness::kGain);
+  const auto [ramp_cost, ramp_pull] = pull(PatchBrightness::kRamp);
+  EXPECT_GT(global_cost, 1.0);
+  EXPECT_LT(gain_cost, 0.5 * global_cost);
+  EXPECT_LT(ramp_cost, 1e-3 * global_cost);
+  EXPECT_LT(ramp_pull, 1e-3 * global_pull);
+}
+
 TEST(Photometric, WarpOfAFrontoParallelPlaneIsAScaledRotation) {
   const Fixture f;
   // Reference and current camera differ by a roll and a forward motion.

@@ -137,6 +137,50 @@ TEST_F(SparseDirectScene, TracksASequenceWithoutDrift) {
   EXPECT_GT(sd.map().size(), 200);
 }
 
+// The scan of a frame is placed in the world with the LiDAR posterior (here 5 cm off); the camera update
+// corrects the pose. New map points must take the scan moved by that correction
+// (vio.anchor_on_camera_pose), else they sit where the LiDAR posterior put them and the next frames pull
+// the pose back there.
+TEST_F(SparseDirectScene, NewMapPointsFollowTheCameraCorrection) {
+  for (const bool anchor : {true, false}) {
+    VioConfig config;
+    config.anchor_on_camera_pose = anchor;
+    SparseDirectUpdater sd(sensors, config);
+    lio::State x0 = pose(0.0, 0.0, 0.2);
+    const Frame f0 = render(x0, 0, 1.0);
+    FrameStats stats;
+    sd.update(f0.image, f0.context(), x0, stats);
+    const int first_frame_points = sd.map().capacity_used();
+
+    const lio::State truth = pose(0.3, 0.1, 0.25);
+    Frame f1 = render(truth, 100'000'000, 1.0);
+    const std::vector<Eigen::Vector3d> true_points = f1.points;
+    const Eigen::Vector3d offset(0.0, 0.05, 0.0);  // the LiDAR posterior's error (sideways: new points land in view)
+    for (Eigen::Vector3d& p : f1.points) p += offset;
+    lio::State x = truth;
+    x.p_world_imu += offset;
+    sd.update(f1.image, f1.context(), x, stats);
+    ASSERT_LT(position_error(x, truth), 0.2 * offset.norm());  // the camera corrected the pose
+    double sum = 0.0;
+    int n = 0;
+    for (int i = first_frame_points; i < sd.map().capacity_used(); ++i) {
+      const VisualPoint& p = sd.map().point(i);
+      if (!p.alive || p.observations.front().stamp != f1.image.stamp) continue;
+      double best = 1e9;
+      for (const Eigen::Vector3d& q : true_points) best = std::min(best, (q - p.position).norm());
+      sum += best;
+      ++n;
+    }
+    ASSERT_GT(n, 10) << "anchor " << anchor;
+    const double mean = sum / n;
+    if (anchor) {
+      EXPECT_LT(mean, 0.25 * offset.norm()) << n << " new points";
+    } else {
+      EXPECT_GT(mean, 0.6 * offset.norm()) << n << " new points";
+    }
+  }
+}
+
 TEST_F(SparseDirectScene, WrongImageSizeIsADataError) {
   SparseDirectUpdater sd(sensors, VioConfig{});
   ImageFrame bad;

@@ -24,6 +24,9 @@ struct HybridConfig {
   bool fallback_to_sd = false;          ///< too few inliers: update on the sparse-direct candidates instead
   double refresh_distance_m = 0.1;      ///< an inlier's LiDAR point farther than this from its map point re-anchors it
   double lidar_memory_s = 0.1;          ///< LiDAR points of the last this-many seconds serve the keypoint association
+  /// > 0: the RANSAC inliers also update the pose through their reprojection error with this sigma (px),
+  /// before the sparse-direct update (a hylivo extension); 0: the paper's method (features select patches only).
+  double reprojection_sigma_px = 0.0;
 };
 
 template <class V>
@@ -47,6 +50,9 @@ void fields(V& v, HybridConfig& c) {
   v("lidar_memory_s", c.lidar_memory_s,
     "keypoints associate with the LiDAR points of the last this-many seconds (>= one sweep period: a camera step "
     "between sweeps holds only part of the sweep)");
+  v("reprojection_sigma_px", c.reprojection_sigma_px,
+    "> 0: the RANSAC inliers also update the pose through their reprojection error with this sigma (px) before "
+    "the sparse-direct update (a hylivo extension); 0: the paper's method, features only select the patches");
 }
 
 }  // namespace hylivo::hybrid

@@ -84,6 +84,8 @@ class HybridUpdater : public lio::VisualUpdater {
   void validate(const lio::State& state, FrameStats& stats);
   void select_targets(const lio::State& state);
   void photometric_update(std::span<const vio::PatchTarget> in_view, lio::State& state);
+  /// Iterated update on the inliers' reprojection errors (hybrid.reprojection_sigma_px > 0).
+  void geometric_update(lio::State& state) const;
   bool reject_update(const lio::State& prior, const lio::State& posterior, bool check_inliers);
   void local_mapping(const lio::LidarFrameContext& lidar, const lio::State& state);
   void collect_lidar(const lio::LidarFrameContext& lidar, const lio::State& state);

@@ -1,6 +1,8 @@
 #pragma once
 // Tuning of the sparse-direct visual update (YAML section `vio:`), FAST-LIVO2's
 // values (../shared/DESIGN.md §5).
+#include <string>
+
 namespace hylivo::vio {
 
 struct VioConfig {
@@ -20,6 +22,13 @@ struct VioConfig {
   double new_obs_angle_rad = 0.3;     ///< ... or this rotation ...
   double new_obs_pixels = 40.0;       ///< ... or this image displacement
   bool exposure_estimation = true;
+  /// Brightness model of a patch beyond the global inverse exposure: "global" (FAST-LIVO2), "gain"
+  /// (a per-patch gain: the light falling on the surface changed), "affine" (gain and offset) or "ramp"
+  /// (affine with the gain varying linearly across the patch: a lamp carried with the camera).
+  std::string patch_brightness = "global";
+  /// New map points take the LiDAR points moved by the camera update of the frame (their patch is taken at the
+  /// camera posterior); false: at the LiDAR posterior, as FAST-LIVO2, which undoes the camera's correction.
+  bool anchor_on_camera_pose = true;
   double min_shi_tomasi = 5.0;        ///< new map points need at least this corner score
   int border_px = 8;                  ///< map points closer to the image border are not used
   double normal_refine_radius_m = 0.2;  ///< LiDAR plane point that refines a map point's normal
@@ -49,6 +58,13 @@ void fields(V& v, VioConfig& c) {
   v("new_obs_angle_rad", c.new_obs_angle_rad, "rotation for a new observation (rad)");
   v("new_obs_pixels", c.new_obs_pixels, "image motion for a new observation (px)");
   v("exposure_estimation", c.exposure_estimation, "estimate the inverse exposure");
+  v("patch_brightness", c.patch_brightness,
+    "brightness of a patch beyond the global exposure: global (FAST-LIVO2), gain (per-patch gain, eliminated) "
+    "affine (per-patch gain and offset) or ramp (affine with a linear gain ramp across the patch: a lamp on the "
+    "camera); the per-patch parameters are eliminated from the update");
+  v("anchor_on_camera_pose", c.anchor_on_camera_pose,
+    "new map points take the LiDAR points moved by the frame's camera update (false: at the LiDAR posterior, as "
+    "FAST-LIVO2; their patches are then taken at another pose and the next frames undo the camera's correction)");
   v("min_shi_tomasi", c.min_shi_tomasi, "minimum Shi-Tomasi score of a new map point");
   v("border_px", c.border_px, "map points closer to the image border are skipped (px)");
   v("normal_refine_radius_m", c.normal_refine_radius_m, "LiDAR plane point search radius for normal refinement (m)");

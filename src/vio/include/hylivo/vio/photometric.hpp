@@ -41,12 +41,25 @@ struct CameraExtrinsics {
   Eigen::Vector3d t_cam_imu = Eigen::Vector3d::Zero();
 };
 
+/// How a patch's brightness may differ from its reference beyond the global
+/// inverse exposure τ. The per-patch parameters are nuisances, eliminated
+/// from the normal equations (Schur complement per patch and level):
+///   kGlobal: r_i = τ I_i − τ_ref P_i                    (FAST-LIVO2)
+///   kGain:   r_i = τ I_i − (1 + a) τ_ref P_i            (light on the surface changed: a moving lamp)
+///   kAffine: r_i = τ I_i − (1 + a) τ_ref P_i − b        (... and an offset: glare, black level)
+///   kRamp:   r_i = τ I_i − (1 + a + a_x dx_i + a_y dy_i) τ_ref P_i − b
+///            (the gain varies linearly across the patch, dx, dy ∈ [−1, 1]: a lamp moving with the camera
+///            lights the image with a cone that falls off across the patch, and the patch moves through it)
+enum class PatchBrightness { kGlobal, kGain, kAffine, kRamp };
+
 struct PhotometricOptions {
   double img_point_cov = 100.0;
   bool estimate_exposure = true;
+  PatchBrightness brightness = PatchBrightness::kGlobal;
 };
 
-/// Residuals (64) and Jacobian (64x7: δθ, δp, δτ) of one patch at `level`;
+/// Residuals (64) and Jacobian (64x7: δθ, δp, δτ) of one patch at `level` (kGlobal model; the nuisance
+/// columns of kGain / kAffine are −τ_ref P_i and −1);
 /// false when the patch is not visible at that level.
 bool patch_residuals(const Camera& camera, const ImagePyramid& pyramid, const CameraExtrinsics& extrinsics,
                      const PatchTarget& target, int level, const lio::State& x,

@@ -13,6 +13,7 @@
 //   ... select a subset ...; update_on(subset, state); add_map_point(p, n, state);
 #include <cstdint>
 #include <span>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -33,6 +34,9 @@ struct SparseDirectResult {
   bool updated = false;
 };
 
+/// The PatchBrightness named by vio.patch_brightness; a config error for any other name.
+PatchBrightness patch_brightness(const std::string& name);
+
 class SparseDirectUpdater : public lio::VisualUpdater {
  public:
   SparseDirectUpdater(const SensorConfig& sensors, const VioConfig& config);
@@ -49,8 +53,11 @@ class SparseDirectUpdater : public lio::VisualUpdater {
   std::span<const PatchTarget> retrieve(const lio::LidarFrameContext& lidar, const lio::State& state);
   /// computeJacobianAndUpdateEKF on `targets`, coarse to fine, through lio::iterated_update.
   SparseDirectResult update_on(std::span<const PatchTarget> targets, lio::State& state);
-  /// generateVisualMapPoints: best Shi-Tomasi LiDAR plane point in each empty cell.
-  int generate(const lio::LidarFrameContext& lidar, const lio::State& state);
+  /// generateVisualMapPoints: best Shi-Tomasi LiDAR plane point in each empty cell. The LiDAR points are
+  /// in the world frame of `lidar_state` (the LiDAR posterior); with vio.anchor_on_camera_pose they are
+  /// first moved by the camera update (T_state T_lidar_state⁻¹), so that a new point agrees with the
+  /// pose its patch is taken at.
+  int generate(const lio::LidarFrameContext& lidar, const lio::State& lidar_state, const lio::State& state);
   /// updateVisualMapPoints: new observation of a used point after enough view change.
   void update_map_points(std::span<const PatchTarget> targets, const lio::State& state);
   /// updateReferencePatch: normal refinement from the LiDAR planes, then the
@@ -106,6 +113,7 @@ class SparseDirectUpdater : public lio::VisualUpdater {
   std::vector<float> scratch_;
   int rejected_ = 0;
   int raw_width_ = 0, raw_height_ = 0;  ///< image size before calibration.scale
+  PatchBrightness brightness_ = PatchBrightness::kGlobal;
 };
 
 }  // namespace hylivo::vio
