@@ -58,6 +58,14 @@ void check_plan(const Plan& plan) {
       fail(ErrorCode::kConfig, "plan: sweep '{}' needs 'scenario', 'key' and a non-empty 'values' list", sw.name);
     }
   }
+  for (const auto& s : plan.sequences) {
+    if (!s.seeds.empty() && s.scenario.empty()) {
+      fail(ErrorCode::kConfig, "plan: sequence '{}': 'seeds' needs a simulated sequence ('scenario')", s.name);
+    }
+    if (std::set<int>(s.seeds.begin(), s.seeds.end()).size() != s.seeds.size()) {
+      fail(ErrorCode::kConfig, "plan: sequence '{}': a seed is listed twice in 'seeds'", s.name);
+    }
+  }
   std::set<std::string> names;
   for (const auto& s : expand(plan)) {
     check_sequence(s.spec, "a sequence");
@@ -125,7 +133,19 @@ std::string plan_to_yaml(const Plan& plan) { return config::to_yaml(plan); }
 
 std::vector<Sequence> expand(const Plan& plan) {
   std::vector<Sequence> out;
-  for (const auto& s : plan.sequences) out.push_back({s, "", "", std::nullopt});
+  for (const auto& s : plan.sequences) {
+    if (s.seeds.empty()) {
+      out.push_back({s, "", "", "", std::nullopt});
+      continue;
+    }
+    for (const int seed : s.seeds) {
+      Sequence seq{s, "", s.name, "", std::nullopt};
+      seq.spec.name = fmt::format("{}_s{}", s.name, seed);
+      seq.spec.seed = seed;
+      seq.spec.seeds.clear();
+      out.push_back(std::move(seq));
+    }
+  }
   for (const auto& sw : plan.sweeps) {
     for (const double value : sw.values) {
       Sequence seq;

@@ -148,6 +148,51 @@ void stages(const std::vector<RunRecord>& runs, ReportTables& t) {
   t.json["stages"] = j;
 }
 
+/// Multi-seed sequences: per group × configuration, the APE RMSE median and range over the seeds.
+void seeds(const std::vector<RunRecord>& runs, ReportTables& t) {
+  std::vector<std::string> groups;
+  for (const auto& r : runs) {
+    if (!r.group.empty()) add_unique(groups, r.group);
+  }
+  if (groups.empty()) return;
+  t.seeds_markdown = "| Sequence (seeds) |";
+  std::string rule = "|---|";
+  for (const auto& c : t.configurations) {
+    t.seeds_markdown += fmt::format(" {} |", c);
+    rule += "---|";
+  }
+  t.seeds_markdown += fmt::format("\n{}\n", rule);
+  t.seeds_csv = "sequence,configuration,seeds_ok,seeds_run,ape_rmse_median_m,ape_rmse_min_m,ape_rmse_max_m\n";
+  nlohmann::json rows = nlohmann::json::array();
+  for (const auto& g : groups) {
+    t.seeds_markdown += fmt::format("| {} |", g);
+    for (const auto& c : t.configurations) {
+      std::vector<double> rmse;
+      int n_runs = 0;
+      for (const auto& r : runs) {
+        if (r.group != g || r.configuration != c) continue;
+        ++n_runs;
+        if (r.ape) rmse.push_back(r.ape->stats.rmse);
+      }
+      if (n_runs == 0) {
+        t.seeds_markdown += "  |";
+        continue;
+      }
+      const double median = rmse.empty() ? kNaN : quantile(rmse, 0.5);
+      const double lo = rmse.empty() ? kNaN : *std::min_element(rmse.begin(), rmse.end());
+      const double hi = rmse.empty() ? kNaN : *std::max_element(rmse.begin(), rmse.end());
+      t.seeds_markdown += rmse.empty() ? " n/a |"
+                                       : fmt::format(" {:.3f} [{:.3f}–{:.3f}] ({}/{}) |", median, lo, hi, rmse.size(), n_runs);
+      t.seeds_csv += fmt::format("{},{},{},{},{},{},{}\n", g, c, rmse.size(), n_runs, num(median, 6), num(lo, 6), num(hi, 6));
+      rows.push_back({{"sequence", g}, {"configuration", c}, {"seeds_ok", rmse.size()}, {"seeds_run", n_runs},
+                      {"ape_rmse_median_m", jnum(median)}, {"ape_rmse_min_m", jnum(lo)}, {"ape_rmse_max_m", jnum(hi)}});
+    }
+    t.seeds_markdown += "\n";
+  }
+  t.seeds_markdown += "\nAPE translation RMSE (m) over the seeds: median [min–max] (seeds with a result / seeds run).\n";
+  t.json["seeds"] = rows;
+}
+
 std::vector<double> pooled(const std::vector<RunRecord>& runs, const std::string& cfg, const std::string& column) {
   std::vector<double> all;
   for (const auto& r : runs) {
@@ -217,6 +262,7 @@ ReportTables make_tables(const std::vector<RunRecord>& runs) {
   for (const auto& r : runs) add_unique(t.configurations, r.configuration);
   t.json = {{"sequences", t.sequences}, {"configurations", t.configurations}};
   accuracy(runs, t);
+  seeds(runs, t);
   stages(runs, t);
   resources(runs, t);
   return t;

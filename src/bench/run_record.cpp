@@ -44,6 +44,7 @@ void identify(RunRecord& r, const nlohmann::json& bench) {
   if (r.configuration.empty()) r.configuration = text(r.summary, "frontend");
   if (r.configuration.empty()) r.configuration = r.folder.filename().string();
   r.sweep = text(bench, "sweep");
+  r.group = text(bench, "group");
   r.severity_key = text(bench, "severity_key");
   if (const double s = number(bench, "severity"); !std::isnan(s)) r.severity = s;
 }

@@ -149,6 +149,8 @@ RunOutcome run_one(const Sequence& seq, const std::string& configuration, const 
                       {"exit_code", r.exit_code}, {"wall_time_s", r.wall_time_s}, {"command", join_command(argv)},
                       {"log", log.string()}, {"groundtruth", prepared.groundtruth},
                       {"sweep", seq.sweep.empty() ? nlohmann::json(nullptr) : nlohmann::json(seq.sweep)},
+                      {"group", seq.group.empty() ? nlohmann::json(nullptr) : nlohmann::json(seq.group)},
+                      {"seed", seq.spec.scenario.empty() ? nlohmann::json(nullptr) : nlohmann::json(seq.spec.seed)},
                       {"severity_key", seq.severity_key.empty() ? nlohmann::json(nullptr) : nlohmann::json(seq.severity_key)},
                       {"severity", seq.severity ? nlohmann::json(*seq.severity) : nlohmann::json(nullptr)}};
   write_json(folder / "bench.json", j);

@@ -42,6 +42,30 @@ sweeps:
   EXPECT_FALSE(seqs[0].severity.has_value());
 }
 
+TEST(Plan, SeedsExpandToOneSequenceEach) {
+  const Plan p = parse_plan(R"(
+configurations: [lio, sd]
+sequences:
+  - {name: cave, scenario: cave, seeds: [1, 2, 5], duration_s: 30}
+  - {name: steady, scenario: steady, seed: 4}
+)");
+  const auto seqs = expand(p);
+  ASSERT_EQ(seqs.size(), 4U);
+  EXPECT_EQ(seqs[0].spec.name, "cave_s1");
+  EXPECT_EQ(seqs[2].spec.name, "cave_s5");
+  EXPECT_EQ(seqs[2].spec.seed, 5);
+  EXPECT_DOUBLE_EQ(seqs[2].spec.duration_s, 30.0);
+  EXPECT_EQ(seqs[1].group, "cave");
+  EXPECT_TRUE(seqs[3].group.empty());
+  EXPECT_EQ(seqs[3].spec.seed, 4);
+  EXPECT_NE(error_of("configurations: [sd]\nsequences: [{name: a, scenario: s, seeds: [1, 1]}]").find("twice"),
+            std::string::npos);
+  EXPECT_NE(error_of("configurations: [sd]\nsequences: [{name: a, bags: [x], config: c, groundtruth: g, seeds: [1]}]")
+                .find("'seeds' needs a simulated"), std::string::npos);
+  EXPECT_NE(error_of("configurations: [sd]\nsequences: [{name: a_s1, scenario: s}, {name: a, scenario: s, seeds: [1]}]")
+                .find("used twice"), std::string::npos);
+}
+
 TEST(Plan, ErrorsNameTheProblem) {
   EXPECT_NE(error_of("configurations: [xfeat_mn]\nsequences: [{name: a, scenario: s}]").find("did you mean 'xfeat_mnn'"),
             std::string::npos);
@@ -79,6 +103,9 @@ TEST(Plan, ShippedPlansAreValid) {
   const Plan robust = load_plan(dir / "robustness.yaml");
   EXPECT_EQ(expand(robust).size(), 13U);
   EXPECT_EQ(expand(robust)[1].spec.set.back(), "illumination.switches=0.25");
+  const Plan seeds = load_plan(dir / "seeds.yaml");
+  ASSERT_EQ(expand(seeds).size(), 6U);
+  EXPECT_EQ(expand(seeds)[4].spec.name, "valley_s2");
 }
 
 }  // namespace

@@ -85,6 +85,13 @@ class Report : public ::testing::Test {
                  {{"sweep", "dark"}, {"severity_key", "camera.low_light"}, {"severity", sev}});
       }
     }
+    int k = 0;
+    for (const int seed : {1, 2, 3}) {
+      for (const char* cfg : {"sd", "xfeat_mnn"}) {
+        const std::string seq = fmt::format("tunnel_s{}", seed);
+        make_run(dir_ / "seeded" / seq / cfg, seq, cfg, 0.02 * (++k), {{"group", "tunnel"}, {"seed", seed}});
+      }
+    }
     fs::create_directories(dir_ / "runs/steady/sp_lg");
     std::ofstream(dir_ / "runs/steady/sp_lg/summary.json")
         << R"({"status": "error", "exit_code": 9, "error": "model file 'lightglue.safetensors' not found"})";
@@ -115,6 +122,25 @@ TEST_F(Report, TablesFromRunFolders) {
   const auto data = plot_data(runs, t);
   ASSERT_TRUE(data["sweeps"].contains("dark"));
   EXPECT_EQ(data["sweeps"]["dark"]["configurations"]["sd"]["severity"].size(), 2U);
+}
+
+// Multi-seed groups: median and range per configuration over the seeds; no table without groups.
+TEST_F(Report, SeedsTableSummarisesEachGroup) {
+  EXPECT_TRUE(make_tables(collect_runs({dir_ / "runs"})).seeds_markdown.empty());
+  const auto runs = collect_runs({dir_ / "seeded"});
+  ASSERT_EQ(runs.size(), 6U);
+  const ReportTables t = make_tables(runs);
+  // sd: amplitudes 0.02, 0.06, 0.10 → RMSE ≈ amp/√2; the median is seed 2's.
+  const double sd_median = t.json["seeds"][0]["ape_rmse_median_m"].get<double>();
+  EXPECT_EQ(t.json["seeds"][0]["configuration"], "sd");
+  EXPECT_NEAR(sd_median, 0.06 / std::sqrt(2.0), 0.006);
+  EXPECT_LT(t.json["seeds"][0]["ape_rmse_min_m"].get<double>(), sd_median);
+  EXPECT_GT(t.json["seeds"][0]["ape_rmse_max_m"].get<double>(), sd_median);
+  EXPECT_EQ(t.json["seeds"][1]["seeds_ok"], 3);
+  const std::regex row(R"(\| tunnel \| [0-9.]+ \[[0-9.]+–[0-9.]+\] \(3/3\) \| [0-9.]+ \[[0-9.]+–[0-9.]+\] \(3/3\) \|)");
+  EXPECT_TRUE(std::regex_search(t.seeds_markdown, row)) << t.seeds_markdown;
+  EXPECT_NE(t.seeds_csv.find("tunnel,xfeat_mnn,3,3,"), std::string::npos) << t.seeds_csv;
+  EXPECT_EQ(t.sequences.size(), 3U);  // the seeds stay separate rows of the accuracy table
 }
 
 std::string run_chromium(const fs::path& html, const fs::path& profile) {

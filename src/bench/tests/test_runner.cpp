@@ -40,7 +40,10 @@ TEST_F(BenchRunner, RecordsEveryOutcomeAndResumes) {
   Plan plan;
   plan.configurations = {"lio", "sd", "orb_hd", "sp_sg", "xfeat_lg", "xfeat_mnn"};
   plan.timeout_s = 1.0;
-  plan.sequences.push_back({"steady", "steady", 1, 0.0, {}, {}, "", "", "tum"});
+  SequenceSpec steady;
+  steady.name = "steady";
+  steady.scenario = "steady";
+  plan.sequences.push_back(steady);
   RunnerOptions options;
   options.executable = dir_ / "bin/hylivo";
   const BenchResult first = run_plan(plan, dir_ / "out", options);

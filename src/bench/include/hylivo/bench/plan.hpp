@@ -6,6 +6,7 @@
 //   configurations: [lio, sd, orb_hd, sp_sg, sp_lg, xfeat_mnn, xfeat_lg]
 //   sequences:
 //     - {name: steady, scenario: steady, seed: 1}                  # simulated
+//     - {name: cave, scenario: cave, seeds: [1, 2, 3]}             # one sequence per seed: cave_s1 ...
 //     - {name: campus, bags: [a.bag], config: c.yaml, groundtruth: gt.csv,
 //        groundtruth_format: newer_college}                          # recorded
 //   sweeps:
@@ -23,6 +24,9 @@ struct SequenceSpec {
   // simulated: `hylivo sim --scenario S --seed N [--duration D] [--set k=v]...`
   std::string scenario;
   int seed = 1;
+  /// Several seeds: one sequence `<name>_s<seed>` each, summarised together (median, range) in the
+  /// report's seeds table — on LiDAR-degenerate sequences one seed says little.
+  std::vector<int> seeds;
   double duration_s = 0.0;  ///< 0: the scenario's default
   std::vector<std::string> set;
   // recorded: bags + config + ground truth
@@ -36,6 +40,7 @@ void fields(V& v, SequenceSpec& s) {
   v("name", s.name, "sequence name (table row; folder name)");
   v("scenario", s.scenario, "simulator scenario (simulated sequences)");
   v("seed", s.seed, "simulator seed");
+  v("seeds", s.seeds, "several simulator seeds: one sequence <name>_s<seed> each, summarised together");
   v("duration_s", s.duration_s, "simulated duration (0: scenario default)");
   v("set", s.set, "simulator overrides key=value");
   v("bags", s.bags, "bag files (recorded sequences)");
@@ -84,6 +89,7 @@ void fields(V& v, Plan& p) {
 struct Sequence {
   SequenceSpec spec;
   std::string sweep;                ///< empty unless produced by a sweep
+  std::string group;                ///< the plan's name of a multi-seed sequence (empty otherwise)
   std::string severity_key;
   std::optional<double> severity;
 };
@@ -102,7 +108,8 @@ Plan demo_plan();
 /// `plan` as YAML (written into the bench folder).
 std::string plan_to_yaml(const Plan& plan);
 
-/// Sequences first, then each sweep value as its own sequence `<sweep>_<value>`.
+/// Sequences first (a sequence with `seeds` as `<name>_s<seed>`, one per seed), then each sweep value as
+/// its own sequence `<sweep>_<value>`.
 std::vector<Sequence> expand(const Plan& plan);
 
 }  // namespace hylivo::bench

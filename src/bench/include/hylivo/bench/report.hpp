@@ -3,6 +3,7 @@
 //   accuracy.{md,csv}   APE translation RMSE and max per sequence × configuration (best in bold)
 //   stages.{md,csv}     mean time per stage (the paper's stage names) per configuration
 //   resources.{md,csv}  CPU / memory / GPU means and peaks, real-time factor, per configuration
+//   seeds.{md,csv}      multi-seed sequences: APE RMSE median and range over the seeds (plans with `seeds`)
 //   report.md           all tables;  report.json  everything, machine-readable
 //   index.html          interactive plots (Plotly, copied next to it: works offline)
 #include <filesystem>
@@ -24,6 +25,7 @@ struct ReportTables {
   std::string accuracy_markdown, accuracy_csv;
   std::string stages_markdown, stages_csv;
   std::string resources_markdown, resources_csv;
+  std::string seeds_markdown, seeds_csv;  ///< empty without multi-seed sequences
   nlohmann::json json;
 };
 

@@ -20,6 +20,7 @@ struct RunRecord {
   std::string status;  ///< ok | failed | skipped
   std::string reason;
   std::string sweep;
+  std::string group;  ///< multi-seed sequence this run belongs to (empty: none)
   std::string severity_key;
   std::optional<double> severity;
   nlohmann::json summary;  ///< summary.json (null when absent)
