@@ -205,27 +205,34 @@ bool HybridUpdater::reject_update(const lio::State& prior, const lio::State& pos
 }
 
 void HybridUpdater::geometric_update(lio::State& state) const {
-  const vio::CameraExtrinsics& e = sd_.extrinsics();
-  const double fx = sd_.camera().fx(), fy = sd_.camera().fy();
-  const double w = 1.0 / (config_.reprojection_sigma_px * config_.reprojection_sigma_px);
-  const lio::MeasurementModel model = [&](const lio::State& x, lio::NormalEquations& eq) {
+  // What the model needs, behind one pointer: the std::function then holds the lambda without allocating.
+  struct Context {
+    const HybridUpdater* self;
+    const vio::CameraExtrinsics* e;
+    double fx, fy, w;
+  };
+  const Context ctx{this, &sd_.extrinsics(), sd_.camera().fx(), sd_.camera().fy(),
+                    1.0 / (config_.reprojection_sigma_px * config_.reprojection_sigma_px)};
+  const Context* c = &ctx;
+  const lio::MeasurementModel model = [c](const lio::State& x, lio::NormalEquations& eq) {
     int used = 0;
-    for (std::size_t i = 0; i < correspondences_.size(); ++i) {
-      if (corr_inlier_[i] == 0) continue;
-      const Eigen::Vector3d p_imu = x.R_world_imu.transpose() * (corr_points_[i] - x.p_world_imu);
-      const Eigen::Vector3d pc = e.R_cam_imu * p_imu + e.t_cam_imu;
+    for (std::size_t i = 0; i < c->self->correspondences_.size(); ++i) {
+      if (c->self->corr_inlier_[i] == 0) continue;
+      const Eigen::Vector3d p_imu = x.R_world_imu.transpose() * (c->self->corr_points_[i] - x.p_world_imu);
+      const Eigen::Vector3d pc = c->e->R_cam_imu * p_imu + c->e->t_cam_imu;
       if (pc.z() < 0.05) continue;
       const double iz = 1.0 / pc.z();
-      const Eigen::Vector2d r(fx * (pc.x() * iz - corr_normalized_[i].x()), fy * (pc.y() * iz - corr_normalized_[i].y()));
+      const Eigen::Vector2d& n = c->self->corr_normalized_[i];
+      const Eigen::Vector2d r(c->fx * (pc.x() * iz - n.x()), c->fy * (pc.y() * iz - n.y()));
       Eigen::Matrix<double, 2, 3> dproj;
-      dproj << fx * iz, 0.0, -fx * pc.x() * iz * iz, 0.0, fy * iz, -fy * pc.y() * iz * iz;
-      const Eigen::Matrix<double, 2, 3> J_cam = dproj * e.R_cam_imu;
+      dproj << c->fx * iz, 0.0, -c->fx * pc.x() * iz * iz, 0.0, c->fy * iz, -c->fy * pc.y() * iz * iz;
+      const Eigen::Matrix<double, 2, 3> J_cam = dproj * c->e->R_cam_imu;
       Eigen::Matrix<double, 2, 6> J;
       J.leftCols<3>() = J_cam * so3::hat(p_imu);
       J.rightCols<3>() = -J_cam * x.R_world_imu.transpose();
-      eq.HtRinvH.block<6, 6>(lio::kRot, lio::kRot).noalias() += w * (J.transpose() * J);
-      eq.HtRinvz.segment<6>(lio::kRot).noalias() -= w * (J.transpose() * r);
-      eq.cost += w * r.squaredNorm();
+      eq.HtRinvH.block<6, 6>(lio::kRot, lio::kRot).noalias() += c->w * (J.transpose() * J);
+      eq.HtRinvz.segment<6>(lio::kRot).noalias() -= c->w * (J.transpose() * r);
+      eq.cost += c->w * r.squaredNorm();
       eq.count += 2;
       ++used;
     }
