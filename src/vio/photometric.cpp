@@ -125,8 +125,8 @@ void global_equations(const PaddedPatch& padded, const float* ref, float tau, fl
   rr = m.rr;
 }
 
-/// Nuisance columns of pixel (x, y) (sign dropped: it cancels in the Schur complement):
-/// gain τ_ref P, the gain's ramps across the patch τ_ref P·dx, τ_ref P·dy, and the offset 1.
+/// Nuisance columns of pixel (x, y), in this order (sign dropped: it cancels in the Schur complement):
+/// gain τ_ref P, offset 1, and the gain's ramps across the patch τ_ref P·dx, τ_ref P·dy.
 constexpr int kMaxNuisance = 4;
 using Nuisance = Eigen::Matrix<double, kMaxNuisance, 1>;
 
