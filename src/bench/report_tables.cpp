@@ -66,14 +66,20 @@ std::string cell_text(const RunRecord* r, double best_rmse, double best_max) {
   return fmt::format("{} / {}", mark(s.rmse, best_rmse), mark(s.max, best_max));
 }
 
-void accuracy(const std::vector<RunRecord>& runs, ReportTables& t) {
-  t.accuracy_markdown = "| Sequence |";
+/// Header and rule of a Markdown table with one column per configuration (`rule`: each column's rule cell).
+std::string markdown_header(const std::string& first, const std::vector<std::string>& configurations,
+                            const char* rule_cell) {
+  std::string head = fmt::format("| {} |", first);
   std::string rule = "|---|";
-  for (const auto& c : t.configurations) {
-    t.accuracy_markdown += fmt::format(" {} |", c);
-    rule += "---|";
+  for (const auto& c : configurations) {
+    head += fmt::format(" {} |", c);
+    rule += rule_cell;
   }
-  t.accuracy_markdown += fmt::format("\n{}\n", rule);
+  return fmt::format("{}\n{}\n", head, rule);
+}
+
+void accuracy(const std::vector<RunRecord>& runs, ReportTables& t) {
+  t.accuracy_markdown = markdown_header("Sequence", t.configurations, "---|");
   t.accuracy_csv = "sequence,configuration,status,ape_rmse_m,ape_max_m,ape_mean_m,ape_median_m,ape_std_m,ape_n,"
                    "realtime_factor,reason\n";
   nlohmann::json rows = nlohmann::json::array();
@@ -115,13 +121,7 @@ void accuracy(const std::vector<RunRecord>& runs, ReportTables& t) {
 }
 
 void stages(const std::vector<RunRecord>& runs, ReportTables& t) {
-  t.stages_markdown = "| Stage (ms, mean per step that ran it) |";
-  std::string rule = "|---|";
-  for (const auto& c : t.configurations) {
-    t.stages_markdown += fmt::format(" {} |", c);
-    rule += "---:|";
-  }
-  t.stages_markdown += fmt::format("\n{}\n", rule);
+  t.stages_markdown = markdown_header("Stage (ms, mean per step that ran it)", t.configurations, "---:|");
   t.stages_csv = "configuration,stage,mean_ms,median_ms,p90_ms,max_ms,count\n";
   nlohmann::json j = nlohmann::json::object();
   for (const auto& stage : stage_columns()) {
@@ -155,13 +155,7 @@ void seeds(const std::vector<RunRecord>& runs, ReportTables& t) {
     if (!r.group.empty()) add_unique(groups, r.group);
   }
   if (groups.empty()) return;
-  t.seeds_markdown = "| Sequence (seeds) |";
-  std::string rule = "|---|";
-  for (const auto& c : t.configurations) {
-    t.seeds_markdown += fmt::format(" {} |", c);
-    rule += "---|";
-  }
-  t.seeds_markdown += fmt::format("\n{}\n", rule);
+  t.seeds_markdown = markdown_header("Sequence (seeds)", t.configurations, "---|");
   t.seeds_csv = "sequence,configuration,seeds_ok,seeds_run,ape_rmse_median_m,ape_rmse_min_m,ape_rmse_max_m\n";
   nlohmann::json rows = nlohmann::json::array();
   for (const auto& g : groups) {

@@ -104,32 +104,6 @@ TEST(Photometric, JacobianMatchesNumericDifferentiationOnTexture) {
   }
 }
 
-TEST(Photometric, MomentNormalEquationsEqualStackedJacobian) {
-  const Fixture f;
-  const PhotometricOptions options{100.0, true};
-  for (int level = 0; level < 4; ++level) {
-    lio::NormalEquations eq;
-    const int used = accumulate_level(f.camera, f.pyramid, f.extrinsics, f.targets, level, f.x, options, eq);
-    ASSERT_EQ(used, static_cast<int>(f.targets.size()));
-    Eigen::Matrix<double, 7, 7> H = Eigen::Matrix<double, 7, 7>::Zero();
-    Eigen::Matrix<double, 7, 1> b = Eigen::Matrix<double, 7, 1>::Zero();
-    double cost = 0.0;
-    for (const PatchTarget& t : f.targets) {
-      Eigen::Matrix<double, kPatchArea, 1> r;
-      Eigen::Matrix<double, kPatchArea, 7> J;
-      ASSERT_TRUE(patch_residuals(f.camera, f.pyramid, f.extrinsics, t, level, f.x, r, J));
-      H += J.transpose() * J / options.img_point_cov;
-      b -= J.transpose() * r / options.img_point_cov;
-      cost += r.squaredNorm() / options.img_point_cov;
-    }
-    EXPECT_LT((eq.HtRinvH.topLeftCorner<7, 7>() - H).norm(), 1e-4 * H.norm());
-    EXPECT_LT((eq.HtRinvz.head<7>() - b).norm(), 1e-4 * b.norm());
-    EXPECT_NEAR(eq.cost, cost, 1e-4 * cost);
-    EXPECT_EQ(eq.count, used * kPatchArea);
-    EXPECT_EQ((eq.HtRinvH.bottomRightCorner<12, 12>().norm()), 0.0);
-  }
-}
-
 /// Nuisance columns of one patch (gain, offset, ramp x, ramp y: the first `k`), as photometric.hpp defines
 /// them up to sign.
 Eigen::MatrixXd nuisance_columns(const PatchTarget& t, int level, int k) {
@@ -146,6 +120,47 @@ Eigen::MatrixXd nuisance_columns(const PatchTarget& t, int level, int k) {
   return N;
 }
 
+/// The normal equations of the fixture's patches at `level` from the stacked 64x7 Jacobians, with the
+/// first `k` brightness nuisances eliminated (the residual and Jacobian projected orthogonal to them).
+struct Stacked {
+  Eigen::Matrix<double, 7, 7> H = Eigen::Matrix<double, 7, 7>::Zero();
+  Eigen::Matrix<double, 7, 1> b = Eigen::Matrix<double, 7, 1>::Zero();
+  double cost = 0.0;
+};
+Stacked stacked(const Fixture& f, int level, int k, double img_point_cov) {
+  Stacked s;
+  for (const PatchTarget& t : f.targets) {
+    Eigen::Matrix<double, kPatchArea, 1> r;
+    Eigen::Matrix<double, kPatchArea, 7> J;
+    EXPECT_TRUE(patch_residuals(f.camera, f.pyramid, f.extrinsics, t, level, f.x, r, J));
+    Eigen::MatrixXd Q = Eigen::MatrixXd::Identity(kPatchArea, kPatchArea);
+    if (k > 0) {
+      const Eigen::MatrixXd N = nuisance_columns(t, level, k);
+      Q -= N * (N.transpose() * N).inverse() * N.transpose();
+    }
+    s.H += J.transpose() * Q * J / img_point_cov;
+    s.b -= J.transpose() * Q * r / img_point_cov;
+    s.cost += r.dot(Q * r) / img_point_cov;
+  }
+  return s;
+}
+
+TEST(Photometric, MomentNormalEquationsEqualStackedJacobian) {
+  const Fixture f;
+  const PhotometricOptions options{100.0, true};
+  for (int level = 0; level < 4; ++level) {
+    lio::NormalEquations eq;
+    const int used = accumulate_level(f.camera, f.pyramid, f.extrinsics, f.targets, level, f.x, options, eq);
+    ASSERT_EQ(used, static_cast<int>(f.targets.size()));
+    const auto [H, b, cost] = stacked(f, level, 0, options.img_point_cov);
+    EXPECT_LT((eq.HtRinvH.topLeftCorner<7, 7>() - H).norm(), 1e-4 * H.norm());
+    EXPECT_LT((eq.HtRinvz.head<7>() - b).norm(), 1e-4 * b.norm());
+    EXPECT_NEAR(eq.cost, cost, 1e-4 * cost);
+    EXPECT_EQ(eq.count, used * kPatchArea);
+    EXPECT_EQ((eq.HtRinvH.bottomRightCorner<12, 12>().norm()), 0.0);
+  }
+}
+
 // Gain, affine and ramp: the accumulated normal equations equal the Schur complement of the stacked
 // [J N] system (the nuisances eliminated), cost included.
 TEST(Photometric, BrightnessNuisancesAreEliminatedExactly) {
@@ -158,21 +173,7 @@ TEST(Photometric, BrightnessNuisancesAreEliminatedExactly) {
       lio::NormalEquations eq;
       ASSERT_EQ(accumulate_level(f.camera, f.pyramid, f.extrinsics, f.targets, level, f.x, options, eq),
                 static_cast<int>(f.targets.size()));
-      Eigen::Matrix<double, 7, 7> H = Eigen::Matrix<double, 7, 7>::Zero();
-      Eigen::Matrix<double, 7, 1> b = Eigen::Matrix<double, 7, 1>::Zero();
-      double cost = 0.0;
-      for (const PatchTarget& t : f.targets) {
-        Eigen::Matrix<double, kPatchArea, 1> r;
-        Eigen::Matrix<double, kPatchArea, 7> J;
-        ASSERT_TRUE(patch_residuals(f.camera, f.pyramid, f.extrinsics, t, level, f.x, r, J));
-        const Eigen::MatrixXd N = nuisance_columns(t, level, k);
-        const Eigen::MatrixXd NtN_inv = (N.transpose() * N).inverse();
-        // Residual and Jacobian with the nuisances at their optimum: projections orthogonal to N.
-        const Eigen::MatrixXd Q = Eigen::MatrixXd::Identity(kPatchArea, kPatchArea) - N * NtN_inv * N.transpose();
-        H += J.transpose() * Q * J / options.img_point_cov;
-        b -= J.transpose() * Q * r / options.img_point_cov;
-        cost += r.dot(Q * r) / options.img_point_cov;
-      }
+      const auto [H, b, cost] = stacked(f, level, k, options.img_point_cov);
       EXPECT_LT((eq.HtRinvH.topLeftCorner<7, 7>() - H).norm(), 1e-6 * H.norm()) << "k " << k << " level " << level;
       EXPECT_LT((eq.HtRinvz.head<7>() - b).norm(), 1e-5 * b.norm() + 1e-9) << "k " << k << " level " << level;
       EXPECT_NEAR(eq.cost, cost, 1e-5 * cost + 1e-9) << "k " << k << " level " << level;
