@@ -29,6 +29,11 @@ LidarSimulator::LidarSimulator(const LidarSimConfig& config, const RayCaster& ca
   T_imu_lidar_.matrix() = config.T_imu_lidar;
 }
 
+double last_firing_offset_s(const LidarSimConfig& config) {
+  const int firings = config.kind == LidarKind::kSpinning ? config.columns : config.livox_points;
+  return (1.0 / config.rate_hz) * (firings - 1) / firings;  // as pattern() spaces them
+}
+
 void LidarSimulator::pattern(double t_start, std::vector<Eigen::Vector3f>& dirs,
                              std::vector<double>& offsets, std::vector<std::uint16_t>& rings) const {
   const double period = 1.0 / config_.rate_hz;

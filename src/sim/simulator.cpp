@@ -2,6 +2,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <limits>
 
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
@@ -17,23 +18,34 @@
 namespace hylivo::sim {
 namespace {
 
-enum class EventKind { kImu = 0, kLidar = 1, kImage = 2 };
+/// kTruth: a ground-truth row only, at a sensor stamp off the IMU grid.
+enum class EventKind { kImu = 0, kLidar = 1, kImage = 2, kTruth = 3 };
 struct Event {
   TimeNs receive = 0;
   EventKind kind = EventKind::kImu;
   int index = 0;
+  double t_s = 0.0;  ///< sequence time of a kTruth row
 };
 
 std::vector<Event> schedule(const SimConfig& c) {
   std::vector<Event> ev;
   const double T = c.duration_s;
   for (int k = 0; k / c.imu.rate_hz <= T + 1e-9; ++k) ev.push_back({to_stamp(k / c.imu.rate_hz), EventKind::kImu, k});
+  // The ground truth also holds a row at every image stamp and at every scan's
+  // last return, where the estimators place their poses: evo's association
+  // takes the nearest stamp, and the IMU grid lies up to 2.5 ms off an image
+  // (1.3 ms at the default offset: 1.3 mm at 1 m/s, as much as the LIO error).
+  const double last_firing = last_firing_offset_s(c.lidar);
   for (int j = 0; (j + 1) / c.lidar.rate_hz <= T + 1e-9; ++j) {
     ev.push_back({to_stamp((j + 1) / c.lidar.rate_hz), EventKind::kLidar, j});  // published at scan end
+    const TimeNs last = to_stamp(j / c.lidar.rate_hz) + static_cast<TimeNs>(std::llround(last_firing * 1e9));
+    ev.push_back({last, EventKind::kTruth, 0, j / c.lidar.rate_hz + last_firing});
   }
   if (c.camera.enabled) {
     for (int i = 0; c.camera.offset_s + i / c.camera.rate_hz + c.camera.max_exposure_s <= T; ++i) {
-      ev.push_back({to_stamp(c.camera.offset_s + i / c.camera.rate_hz), EventKind::kImage, i});
+      const double t = c.camera.offset_s + i / c.camera.rate_hz;
+      ev.push_back({to_stamp(t), EventKind::kImage, i});
+      ev.push_back({to_stamp(t), EventKind::kTruth, 0, t});
     }
   }
   std::stable_sort(ev.begin(), ev.end(), [](const Event& a, const Event& b) {
@@ -84,6 +96,7 @@ class SequenceWriter {
       case EventKind::kImu: write_imu(e.index, e.receive, sum); break;
       case EventKind::kLidar: write_lidar(e.index, sum); break;
       case EventKind::kImage: write_image(e.index, e.receive, sum); break;
+      case EventKind::kTruth: write_truth(e.t_s, e.receive); break;
     }
   }
   void close() { bag_.close(); }
@@ -93,8 +106,16 @@ class SequenceWriter {
     const double t = k / cfg_.imu.rate_hz;
     const BodyState s = world_.trajectory().state(t);
     bag_.write_imu(cfg_.topics.imu, imu_.sample(s, stamp), "imu");
-    gt_.write(to_stamped(world_.T_world_scene() * s.pose(), stamp));
+    write_truth_row(s.pose(), stamp);
     ++sum.imu_messages;
+  }
+
+  void write_truth(double t, TimeNs stamp) { write_truth_row(world_.trajectory().pose(t), stamp); }
+  /// Rows in time order, one per stamp (an image on the IMU grid shares its row).
+  void write_truth_row(const Eigen::Isometry3d& T_scene_imu, TimeNs stamp) {
+    if (stamp <= last_truth_) return;
+    last_truth_ = stamp;
+    gt_.write(to_stamped(world_.T_world_scene() * T_scene_imu, stamp));
   }
 
   void write_lidar(int j, SimulationSummary& sum) {
@@ -150,6 +171,7 @@ class SequenceWriter {
   ImuSimulator imu_;
   std::ofstream degeneracy_, exposure_csv_;
   ExposureState exposure_;
+  TimeNs last_truth_ = std::numeric_limits<TimeNs>::min();
 };
 
 }  // namespace

@@ -67,7 +67,8 @@ TEST(Simulate, SteadyWritesAllFilesWithConfiguredRatesAndIsDeterministic) {
   EXPECT_EQ(s.imu_messages, 601U);   // 200 Hz over [0, 3] s
   EXPECT_EQ(s.lidar_messages, 30U);  // 10 Hz
   EXPECT_EQ(s.image_messages, 60U);  // 20 Hz, offset 13.7 ms
-  EXPECT_EQ(lines(a / "groundtruth.tum"), s.imu_messages);
+  // A row per IMU sample, per image and per scan's last return (none shares the IMU grid here).
+  EXPECT_EQ(lines(a / "groundtruth.tum"), s.imu_messages + s.image_messages + s.lidar_messages);
   EXPECT_EQ(lines(a / "degeneracy.csv"), s.lidar_messages + 1);
   EXPECT_EQ(lines(a / "exposure.csv"), s.image_messages + 1);
   simulate(small("steady", 3.0), b);
@@ -92,6 +93,42 @@ TEST(Simulate, SteadyWritesAllFilesWithConfiguredRatesAndIsDeterministic) {
     EXPECT_NE(std::find(fields.begin(), fields.end(), f), fields.end()) << f;
   }
   EXPECT_NEAR(j["accel_z"].get<double>(), 9.81, 0.2);  // at rest: gravity
+}
+
+TEST(Simulate, GroundTruthHasARowAtEverySensorStamp) {
+  // evo associates the nearest stamp: an estimator's pose at an image or at a
+  // scan's end must find its own row, not an IMU row 1.3 ms away.
+  const fs::path dir = temp_dir("steady_gt");
+  const ScenarioOptions o = small("steady", 2.0);
+  simulate(o, dir);
+  const auto gt = io::read_trajectory(dir / "groundtruth.tum", io::TrajectoryFormat::kTum);
+  ASSERT_FALSE(gt.empty());
+  for (std::size_t k = 1; k < gt.size(); ++k) ASSERT_LT(gt[k - 1].stamp, gt[k].stamp) << "row " << k;
+  const World world(resolve_config(o));
+  const SimConfig& c = world.config();
+  const auto row_at = [&](TimeNs stamp) -> const StampedPose* {
+    const auto it = std::lower_bound(gt.begin(), gt.end(), stamp,
+                                     [](const StampedPose& p, TimeNs t) { return p.stamp < t; });
+    return it != gt.end() && it->stamp == stamp ? &*it : nullptr;
+  };
+  std::vector<std::pair<TimeNs, double>> expected;  // stamp, sequence time
+  for (int i = 0; c.camera.offset_s + i / c.camera.rate_hz + c.camera.max_exposure_s <= c.duration_s; ++i) {
+    const double t = c.camera.offset_s + i / c.camera.rate_hz;
+    expected.emplace_back(to_stamp(t), t);
+  }
+  const double last = last_firing_offset_s(c.lidar);
+  for (int j = 0; (j + 1) / c.lidar.rate_hz <= c.duration_s + 1e-9; ++j) {
+    expected.emplace_back(to_stamp(j / c.lidar.rate_hz) + static_cast<TimeNs>(std::llround(last * 1e9)),
+                          j / c.lidar.rate_hz + last);
+  }
+  ASSERT_EQ(expected.size(), 40U + 20U);
+  for (const auto& [stamp, t] : expected) {
+    const StampedPose* p = row_at(stamp);
+    ASSERT_NE(p, nullptr) << "no ground-truth row at " << to_seconds(stamp) << " s";
+    const Eigen::Isometry3d T = world.T_world_scene() * world.trajectory().pose(t);
+    EXPECT_LT((p->p_world_body - T.translation()).norm(), 1e-6);
+    EXPECT_LT(Eigen::AngleAxisd(p->q_world_body.toRotationMatrix().transpose() * T.linear()).angle(), 1e-6);
+  }
 }
 
 TEST(Simulate, ConfigYamlIsACompleteRunConfig) {
