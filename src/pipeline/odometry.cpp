@@ -124,22 +124,30 @@ void Odometry::Impl::step(TimeNs t, const ImageFrame* image) {
   stats.stamp = t;
   stats.kind = image != nullptr ? StepKind::kCamera : StepKind::kLidar;
   Stopwatch total;
-  // The camera's image-only work (feature extraction) overlaps the LiDAR
-  // update of the same stamp; update() below does not depend on whether it ran.
-  tbb::task_group overlap;
-  if (image != nullptr && visual && config.run.overlap_extraction) overlap.run([&] { visual->prepare(*image); });
   Stopwatch sw;
   lio.predict(t);
   const double propagate_ms = sw.lap_ms();
   stats.set(Column::kLioPropagateMs, propagate_ms);
   take_points_until(t);
-  try {
+  if (image != nullptr && visual && config.run.overlap_extraction) {
+    // The camera's image-only work (feature extraction) overlaps the LiDAR
+    // update of the same stamp; update() below does not depend on whether it
+    // ran. The extraction stays on this thread: OpenCV's parallel loops (DNN)
+    // run in their own TBB arena, which a free worker joins once the LiDAR task
+    // is done, but a thread waiting on a task_group does not — in a task the
+    // extraction ran on one core (XFeat 68 ms instead of 42 ms, measured).
+    tbb::task_group lidar;
+    lidar.run([&] { lio.update(step_points, stats); });
+    try {
+      visual->prepare(*image);
+    } catch (...) {
+      lidar.wait();
+      throw;
+    }
+    lidar.wait();  // rethrows an error of the LiDAR update
+  } else {
     lio.update(step_points, stats);
-  } catch (...) {
-    overlap.wait();
-    throw;
   }
-  overlap.wait();  // rethrows an error of prepare()
   stats.set(Column::kLioTotalMs, stats.get(Column::kLioTotalMs) + propagate_ms);
   if (image != nullptr && visual) visual->update(*image, lio.context(), lio.state(), stats);
   stats.set(Column::kStepTotalMs, total.elapsed_ms());

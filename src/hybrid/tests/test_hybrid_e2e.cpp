@@ -38,6 +38,7 @@ struct RunResult {
   double max = 0.0;
   double mean_inliers = 0.0;
   int camera_frames = 0;
+  std::vector<StampedPose> poses;
 };
 
 class HybridEndToEnd : public ::testing::TestWithParam<pipeline::Frontend> {
@@ -65,9 +66,10 @@ class HybridEndToEnd : public ::testing::TestWithParam<pipeline::Frontend> {
     fs::remove_all(dir(), ignored);
   }
 
-  static RunResult run(pipeline::Frontend frontend) {
+  static RunResult run(pipeline::Frontend frontend, bool overlap_extraction = true) {
     pipeline::Config config = pipeline::load_config((dir() / "config.yaml").string());
     config.frontend = frontend;
+    config.run.overlap_extraction = overlap_extraction;
     Collect sink;
     pipeline::Odometry odometry(config, sink);
     io::StreamOptions options;
@@ -79,6 +81,7 @@ class HybridEndToEnd : public ::testing::TestWithParam<pipeline::Frontend> {
     const auto truth = io::read_trajectory(dir() / "groundtruth.tum", io::TrajectoryFormat::kTum);
     const eval::ApeResult ape = eval::compute_ape(truth, sink.poses);
     RunResult r;
+    r.poses = sink.poses;
     r.rmse = ape.stats.rmse;
     r.max = ape.stats.max;
     double inliers = 0.0;
@@ -113,6 +116,26 @@ TEST_P(HybridEndToEnd, DoesNoHarmAgainstLidarInertialOnly) {
   EXPECT_LT(r.rmse, 0.1);
   EXPECT_GT(r.camera_frames, static_cast<int>(kDurationS * 10 * 0.8));
   EXPECT_GT(r.mean_inliers, 20.0);  // the features track: validation keeps enough inliers
+}
+
+// Feature extraction beside the LiDAR update (run.overlap_extraction) changes
+// the threads, not the result: the same trajectory, bit for bit.
+TEST_F(HybridEndToEnd, OverlappedExtractionGivesTheSameTrajectory) {
+  RunResult a, b;
+  try {
+    a = run(pipeline::Frontend::kXfeatMnn, true);
+  } catch (const Error& e) {
+    if (e.code() == ErrorCode::kModelMissing) GTEST_SKIP() << e.what();
+    throw;
+  }
+  b = run(pipeline::Frontend::kXfeatMnn, false);
+  ASSERT_EQ(a.poses.size(), b.poses.size());
+  ASSERT_GT(a.camera_frames, 0);
+  for (std::size_t k = 0; k < a.poses.size(); ++k) {
+    ASSERT_EQ(a.poses[k].stamp, b.poses[k].stamp);
+    ASSERT_EQ(a.poses[k].p_world_body, b.poses[k].p_world_body) << "pose " << k;
+    ASSERT_EQ(a.poses[k].q_world_body.coeffs(), b.poses[k].q_world_body.coeffs()) << "pose " << k;
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Configurations, HybridEndToEnd,
