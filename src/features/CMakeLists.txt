@@ -3,6 +3,7 @@ hylivo_library(features
     dnn_model.cpp
     image_input.cpp
     keypoint_ops.cpp
+    matcher.cpp
     mnn.cpp
     models.cpp
     orb.cpp

@@ -64,6 +64,14 @@ double FeatureFrontend::match(const features::Features& previous, const features
   return watch.elapsed_ms();
 }
 
+double FeatureFrontend::match_rows(const features::Features& previous, std::span<const int> rows,
+                                   const features::Features& current, std::vector<features::Match>& out) {
+  Stopwatch watch;
+  out.clear();
+  if (!rows.empty() && !current.keypoints.empty()) matcher_->match_rows(previous, rows, current, out);
+  return watch.elapsed_ms();
+}
+
 std::string FeatureFrontend::name() const { return extractor_->name() + "+" + matcher_->name(); }
 
 }  // namespace hylivo::hybrid

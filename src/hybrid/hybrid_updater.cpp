@@ -108,13 +108,16 @@ void HybridUpdater::match_previous(FrameStats& stats) {
   correspondences_.clear();
   double ms = 0.0;
   if (previous_.valid) {
-    ms = frontend_->match(previous_.features, current_.features, matches_);
     // Map point slots are reused after eviction: drop associations whose point changed.
+    tracked_rows_.clear();
     for (std::size_t k = 0; k < previous_.map_point.size(); ++k) {
       if (previous_.map_point[k] != kNoMapPoint && !anchor_valid(previous_.map_point[k], previous_anchor_[k])) {
         previous_.map_point[k] = kNoMapPoint;
       }
+      if (previous_.map_point[k] != kNoMapPoint) tracked_rows_.push_back(static_cast<int>(k));
     }
+    // Only a match of a keypoint with a map point becomes a correspondence.
+    ms = frontend_->match_rows(previous_.features, tracked_rows_, current_.features, matches_);
     correspondences_from_matches(matches_, previous_, static_cast<int>(current_.features.keypoints.size()),
                                  correspondences_);
   }

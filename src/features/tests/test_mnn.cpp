@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstdlib>
 #include <new>
@@ -119,6 +120,56 @@ TEST(Mnn, TiesGoToTheFirstIndex) {
   }
 }
 
+/// Every k-th row, from `first`.
+std::vector<int> every(int n, int k, int first) {
+  std::vector<int> rows;
+  for (int i = first; i < n; i += k) rows.push_back(i);
+  return rows;
+}
+
+std::vector<Match> only_rows(std::vector<Match> m, const std::vector<int>& rows) {
+  std::erase_if(m, [&](const Match& x) { return !std::binary_search(rows.begin(), rows.end(), x.index_a); });
+  return m;
+}
+
+void expect_identical(const std::vector<Match>& got, const std::vector<Match>& want) {
+  ASSERT_EQ(got.size(), want.size());
+  for (std::size_t m = 0; m < got.size(); ++m) {
+    EXPECT_EQ(got[m].index_a, want[m].index_a);
+    EXPECT_EQ(got[m].index_b, want[m].index_b);
+    EXPECT_EQ(got[m].confidence, want[m].confidence);  // the same float, not close
+  }
+}
+
+TEST(Mnn, MatchRowsIsMatchFilteredToTheRows) {
+  for (const Shape s : {Shape{13, 37, 7}, Shape{300, 257, 64}, Shape{1001, 990, 64}}) {
+    const Features a = random_unit(s.na, s.d, 11);
+    Features b = random_unit(s.nb, s.d, 12);
+    for (int i = 0; i < std::min(s.na, s.nb); i += 2) a.descriptors.row(i).copyTo(b.descriptors.row(s.nb - 1 - i));
+    // Ties across the subset's boundary: a row outside it equal to one inside.
+    a.descriptors.row(0).copyTo(a.descriptors.row(s.na - 1));
+    for (const GemmKernel kernel : {GemmKernel::kAuto, GemmKernel::kPortable}) {
+      for (const int stripes : {1, 3}) {
+        MnnMatcher matcher(MnnConfig{}, stripes, kernel);
+        std::vector<Match> all;
+        matcher.match(a, b, all);
+        for (const auto& rows : {every(s.na, 7, 0), every(s.na, 2, 1), every(s.na, 1, 0), std::vector<int>{0}}) {
+          std::vector<Match> got;
+          matcher.match_rows(a, rows, b, got);
+          SCOPED_TRACE(testing::Message() << s.na << "x" << s.nb << "x" << s.d << " stripes " << stripes << ", "
+                                          << rows.size() << " rows");
+          expect_identical(got, only_rows(all, rows));
+        }
+      }
+    }
+  }
+  MnnMatcher matcher(MnnConfig{}, 1);
+  std::vector<Match> out;
+  const Features a = random_unit(5, 8, 13);
+  EXPECT_THROW(matcher.match_rows(a, std::vector<int>{3, 1}, a, out), Error);  // not ascending
+  EXPECT_THROW(matcher.match_rows(a, std::vector<int>{5}, a, out), Error);     // outside a
+}
+
 TEST(Mnn, NoAllocationInTheSteadyState) {
   const Features a = random_unit(1000, 64, 4);
   const Features b = random_unit(900, 64, 5);
@@ -134,6 +185,11 @@ TEST(Mnn, NoAllocationInTheSteadyState) {
     matcher.match(small, b, out);
   }
   EXPECT_EQ(g_allocations.load() - before, 0);
+  const std::vector<int> rows = every(1000, 5, 2);
+  matcher.match_rows(a, rows, b, out);
+  const long before_rows = g_allocations.load();
+  for (int k = 0; k < 3; ++k) matcher.match_rows(a, rows, b, out);
+  EXPECT_EQ(g_allocations.load() - before_rows, 0);
 }
 
 TEST(Mnn, RejectsBinaryOrMismatchedDescriptors) {

@@ -5,6 +5,7 @@
 // Extractors and matchers are created by name from the registry
 // (hylivo/features/registry.hpp); a configuration names a pair.
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -46,6 +47,10 @@ class Matcher {
   /// Matches a against b; `out` is cleared first. Must not allocate per call in
   /// the steady state (reuse internal buffers).
   virtual void match(const Features& a, const Features& b, std::vector<Match>& out) = 0;
+  /// The matches of match() whose index_a is in `rows_a` (sorted ascending,
+  /// no repeats), in the same order: a matcher may compute fewer similarities
+  /// (MNN does); this default runs match() and filters.
+  virtual void match_rows(const Features& a, std::span<const int> rows_a, const Features& b, std::vector<Match>& out);
   [[nodiscard]] virtual std::string name() const = 0;
 };
 

@@ -43,6 +43,11 @@ class MnnMatcher final : public Matcher {
  public:
   explicit MnnMatcher(const MnnConfig& config, int threads = 0, GemmKernel kernel = GemmKernel::kAuto);
   void match(const Features& a, const Features& b, std::vector<Match>& out) override;
+  /// Row maxima of the given rows against all of b, then the column maxima of
+  /// the columns they chose against all of a: the mutual check needs no other
+  /// similarity (≈ 2·|rows|/|a| of the full product).
+  void match_rows(const Features& a, std::span<const int> rows_a, const Features& b,
+                  std::vector<Match>& out) override;
   [[nodiscard]] std::string name() const override { return "mnn"; }
 
  private:
@@ -51,6 +56,11 @@ class MnnMatcher final : public Matcher {
   GemmKernel kernel_;
   SimilarityWorkspace workspace_;
   SimilarityArgmax argmax_;
+  // match_rows(): gathered rows of a and columns of b, and the second product.
+  std::vector<float> rows_;
+  std::vector<float> cols_;
+  std::vector<std::int32_t> col_index_;
+  SimilarityArgmax col_argmax_;
 };
 
 }  // namespace hylivo::features

@@ -5,6 +5,7 @@
 // the camera image. extract() only reads the image, so the pipeline may run
 // it concurrently with the LiDAR update of the same frame.
 #include <memory>
+#include <span>
 
 #include <opencv2/core/mat.hpp>
 
@@ -24,6 +25,10 @@ class FeatureFrontend {
   /// Matches previous (a) against current (b); returns the time in ms.
   double match(const features::Features& previous, const features::Features& current,
                std::vector<features::Match>& out);
+  /// The matches of match() whose previous keypoint is in `rows` (ascending);
+  /// returns the time in ms.
+  double match_rows(const features::Features& previous, std::span<const int> rows,
+                    const features::Features& current, std::vector<features::Match>& out);
 
   [[nodiscard]] std::string name() const;
 

@@ -110,6 +110,7 @@ class HybridUpdater : public lio::VisualUpdater {
   bool prepared_ = false;
 
   std::vector<features::Match> matches_;
+  std::vector<int> tracked_rows_;  ///< previous keypoints that carry a map point
   std::vector<Correspondence> correspondences_;
   std::vector<Eigen::Vector3d> corr_points_;
   std::vector<Eigen::Vector2d> corr_normalized_;
