@@ -152,27 +152,81 @@ float SparseDirectUpdater::patch_error(const PatchTarget& t, double inv_exposure
   return e;
 }
 
+bool SparseDirectUpdater::log_brightness_ratio(const PatchTarget& t, double& out) const {
+  int level = 0;
+  while (level < pyramid_.levels() && ((t.valid_levels >> level) & 1U) == 0) ++level;
+  if (level == pyramid_.levels()) return false;
+  const cv::Mat& img = pyramid_.level(level);
+  const Eigen::Vector2d c = t.px * std::ldexp(1.0, -level);
+  if (!can_sample(img, c.x(), c.y(), kPatchHalf + 0.5)) return false;
+  const float* ref = t.ref_patch.data() + static_cast<std::ptrdiff_t>(level) * kPatchArea;
+  double cur_sum = 0.0, ref_sum = 0.0;
+  for (int y = 0; y < kPatchSize; ++y) {
+    for (int x = 0; x < kPatchSize; ++x) {
+      cur_sum += interpolate(img, c.x() + patch_offset(x), c.y() + patch_offset(y));
+      ref_sum += ref[y * kPatchSize + x];
+    }
+  }
+  constexpr double kDarkest = 2.0 * kPatchArea;  // a mean below 2 grey levels says nothing
+  if (cur_sum < kDarkest || ref_sum < kDarkest || !(t.inv_exposure_ref > 0.0)) return false;
+  out = std::log(t.inv_exposure_ref * ref_sum / cur_sum);
+  return true;
+}
+
+bool SparseDirectUpdater::reset_exposure_on_jump(std::span<const PatchTarget> targets, double sigmas,
+                                                 lio::State& state) {
+  constexpr std::size_t kMinTargets = 20;
+  constexpr double kFloor = 0.02;  // relative: vignetting, light falling off across the view
+  if (!(sigmas > 0.0) || targets.size() < kMinTargets || !(state.inv_exposure > 0.0)) return false;
+  log_ratios_.clear();
+  for (const PatchTarget& t : targets) {
+    double r = 0.0;
+    if (log_brightness_ratio(t, r)) log_ratios_.push_back(r);
+  }
+  const std::size_t n = log_ratios_.size();
+  if (n < kMinTargets) return false;
+  const auto mid = log_ratios_.begin() + static_cast<std::ptrdiff_t>(n / 2);
+  std::nth_element(log_ratios_.begin(), mid, log_ratios_.end());
+  const double median = *mid;
+  for (double& r : log_ratios_) r = std::abs(r - median);
+  std::nth_element(log_ratios_.begin(), mid, log_ratios_.end());
+  const double spread = 1.4826 * *mid;                              // robust sigma of one patch
+  const double median_var = 1.57 * spread * spread / static_cast<double>(n);  // of the median
+  const double predicted_var = state.P(lio::kExp, lio::kExp) / (state.inv_exposure * state.inv_exposure);
+  const double var = predicted_var + median_var + kFloor * kFloor;
+  const double d = median - std::log(state.inv_exposure);
+  if (d * d <= sigmas * sigmas * var) return false;
+  state.inv_exposure = std::exp(median);
+  state.P.row(lio::kExp).setZero();
+  state.P.col(lio::kExp).setZero();
+  state.P(lio::kExp, lio::kExp) = state.inv_exposure * state.inv_exposure * (median_var + kFloor * kFloor);
+  return true;
+}
+
 std::span<const PatchTarget> SparseDirectUpdater::retrieve(const lio::LidarFrameContext& lidar,
-                                                          const lio::State& state) {
+                                                          lio::State& state) {
   rejected_ = 0;
   targets_.clear();
   index_lidar(lidar, state);
   select_cells(state);
-  const double max_error = config_.outlier_threshold * kPatchArea;
   for (std::size_t c = 0; c < cell_point_.size(); ++c) {
     const int idx = cell_point_[c];
     if (idx < 0) continue;
     PatchTarget& t = targets_.emplace_back();
-    if (!make_target(idx, state, t) || occluded(t.px, t.depth)) {
-      targets_.pop_back();
-      continue;
-    }
+    if (!make_target(idx, state, t) || occluded(t.px, t.depth)) targets_.pop_back();
+  }
+  if (config_.exposure_estimation) reset_exposure_on_jump(targets_, config_.exposure_reset_sigma, state);
+  const double max_error = config_.outlier_threshold * kPatchArea;
+  std::size_t kept = 0;
+  for (PatchTarget& t : targets_) {
     t.error = patch_error(t, state.inv_exposure);
-    if (!(t.error <= max_error)) {
-      targets_.pop_back();
+    if (t.error <= max_error) {
+      targets_[kept++] = t;
+    } else {
       ++rejected_;
     }
   }
+  targets_.resize(kept);
   previous_keys_.clear();
   for (const PatchTarget& t : targets_) previous_keys_.push_back(map_.point(t.point).voxel);
   std::sort(previous_keys_.begin(), previous_keys_.end());

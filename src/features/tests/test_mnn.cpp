@@ -68,12 +68,13 @@ std::vector<Match> brute_force(const Features& a, const Features& b, double min_
   return out;
 }
 
-void expect_same(const std::vector<Match>& got, const std::vector<Match>& want) {
+/// Same matches; confidences within `tolerance` (0: the same float).
+void expect_same(const std::vector<Match>& got, const std::vector<Match>& want, double tolerance = 1e-5) {
   ASSERT_EQ(got.size(), want.size());
   for (std::size_t m = 0; m < got.size(); ++m) {
     EXPECT_EQ(got[m].index_a, want[m].index_a);
     EXPECT_EQ(got[m].index_b, want[m].index_b);
-    EXPECT_NEAR(got[m].confidence, want[m].confidence, 1e-5);
+    EXPECT_NEAR(got[m].confidence, want[m].confidence, tolerance);
   }
 }
 
@@ -132,15 +133,6 @@ std::vector<Match> only_rows(std::vector<Match> m, const std::vector<int>& rows)
   return m;
 }
 
-void expect_identical(const std::vector<Match>& got, const std::vector<Match>& want) {
-  ASSERT_EQ(got.size(), want.size());
-  for (std::size_t m = 0; m < got.size(); ++m) {
-    EXPECT_EQ(got[m].index_a, want[m].index_a);
-    EXPECT_EQ(got[m].index_b, want[m].index_b);
-    EXPECT_EQ(got[m].confidence, want[m].confidence);  // the same float, not close
-  }
-}
-
 TEST(Mnn, MatchRowsIsMatchFilteredToTheRows) {
   for (const Shape s : {Shape{13, 37, 7}, Shape{300, 257, 64}, Shape{1001, 990, 64}}) {
     const Features a = random_unit(s.na, s.d, 11);
@@ -158,7 +150,7 @@ TEST(Mnn, MatchRowsIsMatchFilteredToTheRows) {
           matcher.match_rows(a, rows, b, got);
           SCOPED_TRACE(testing::Message() << s.na << "x" << s.nb << "x" << s.d << " stripes " << stripes << ", "
                                           << rows.size() << " rows");
-          expect_identical(got, only_rows(all, rows));
+          expect_same(got, only_rows(all, rows), 0.0);  // the same floats, not close
         }
       }
     }

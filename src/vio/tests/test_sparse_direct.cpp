@@ -115,6 +115,40 @@ TEST_F(SparseDirectScene, InverseExposureFollowsAGainChange) {
   EXPECT_LT(position_error(x1, truth), 0.01);
 }
 
+TEST_F(SparseDirectScene, ExposureJumpIsResetBeforeTheGate) {
+  // A light switch: the image gets 2.5x darker between two frames while the
+  // filter's τ is tight (the random walk allows ~0.1 % per frame).
+  const auto run = [&](double reset_sigma, double gain, FrameStats& stats) {
+    VioConfig c;
+    c.exposure_reset_sigma = reset_sigma;
+    SparseDirectUpdater sd(sensors, c);
+    lio::State x = pose(0.0, 0.0, -0.1);
+    const Frame f0 = render(x, 0, 1.0);
+    sd.update(f0.image, f0.context(), x, stats);
+    const lio::State truth = pose(0.1, -0.05, -0.08);
+    const Frame f1 = render(truth, 100'000'000, gain);
+    lio::State x1 = truth;
+    x1.P(lio::kExp, lio::kExp) = 1e-6;
+    sd.update(f1.image, f1.context(), x1, stats);
+    return x1;
+  };
+  FrameStats off, on, steady_off, steady_on;
+  const lio::State a = run(0.0, 0.4, off);
+  const lio::State b = run(3.0, 0.4, on);
+  // FAST-LIVO2: the gate at the predicted τ rejects nearly every patch.
+  EXPECT_LT(off.get(Column::kVioPatchesUsed), 0.2 * on.get(Column::kVioPatchesUsed));
+  EXPECT_LT(a.inv_exposure, 1.2);
+  // Reset: τ at the brightness ratio, the patches pass the gate, the pose holds.
+  EXPECT_NEAR(b.inv_exposure, 2.5, 0.1);
+  EXPECT_GT(on.get(Column::kVioPatchesUsed), 100.0);
+  EXPECT_LT(position_error(b, pose(0.1, -0.05, -0.08)), 0.01);
+  // No jump, no reset: the same estimate as without the check.
+  const lio::State c = run(0.0, 1.0, steady_off);
+  const lio::State d = run(3.0, 1.0, steady_on);
+  EXPECT_EQ(c.inv_exposure, d.inv_exposure);
+  EXPECT_EQ(c.p_world_imu, d.p_world_imu);
+}
+
 TEST_F(SparseDirectScene, TracksASequenceWithoutDrift) {
   SparseDirectUpdater sd(sensors, VioConfig{});
   lio::State x = pose(0.0, 0.0, 0.0);

@@ -22,6 +22,11 @@ struct VioConfig {
   double new_obs_angle_rad = 0.3;     ///< ... or this rotation ...
   double new_obs_pixels = 40.0;       ///< ... or this image displacement
   bool exposure_estimation = true;
+  /// > 0: before the patch gate the frame's inverse exposure is measured from the candidates' brightness
+  /// (median over patches of τ_ref·Σref / Σcur); when it differs from the prediction by more than this many
+  /// sigmas, τ jumped (a light switched, the exposure stepped) and is reset to it. 0: never (FAST-LIVO2,
+  /// whose τ random walk and gate at the predicted τ reject most patches after a sudden change).
+  double exposure_reset_sigma = 0.0;
   /// Brightness model of a patch beyond the global inverse exposure: "global" (FAST-LIVO2), "gain"
   /// (a per-patch gain: the light falling on the surface changed), "affine" (gain and offset) or "ramp"
   /// (affine with the gain varying linearly across the patch: a lamp carried with the camera).
@@ -58,6 +63,9 @@ void fields(V& v, VioConfig& c) {
   v("new_obs_angle_rad", c.new_obs_angle_rad, "rotation for a new observation (rad)");
   v("new_obs_pixels", c.new_obs_pixels, "image motion for a new observation (px)");
   v("exposure_estimation", c.exposure_estimation, "estimate the inverse exposure");
+  v("exposure_reset_sigma", c.exposure_reset_sigma,
+    "> 0: reset the inverse exposure to the candidate patches' brightness ratio (median) before the patch gate "
+    "when it differs from the prediction by more than this many sigmas (a sudden change); 0: never (FAST-LIVO2)");
   v("patch_brightness", c.patch_brightness,
     "brightness of a patch beyond the global exposure: global (FAST-LIVO2), gain (per-patch gain, eliminated) "
     "affine (per-patch gain and offset) or ramp (affine with a linear gain ramp across the patch: a lamp on the "

@@ -49,8 +49,15 @@ class SparseDirectUpdater : public lio::VisualUpdater {
   void begin_frame(const ImageFrame& image);
   /// retrieveFromVisualSparseMap: one target per grid cell (nearest in-view,
   /// unoccluded map point), reference patch warped into the current view;
-  /// targets whose patch error exceeds the threshold are dropped (counted).
-  std::span<const PatchTarget> retrieve(const lio::LidarFrameContext& lidar, const lio::State& state);
+  /// targets whose patch error exceeds the threshold are dropped (counted). Before the gate, with
+  /// vio.exposure_reset_sigma > 0, reset_exposure_on_jump() may reset state.inv_exposure.
+  std::span<const PatchTarget> retrieve(const lio::LidarFrameContext& lidar, lio::State& state);
+  /// The frame's inverse exposure from the targets' brightness: the median over targets of
+  /// τ_ref·Σ ref / Σ cur (finest valid level, 8x8 at the predicted pixel). When its log differs from
+  /// log τ by more than `sigmas` × the combined spread (prediction, median, a 2 % floor), sets τ to it
+  /// and decouples it in P (a jump the random walk does not model). Needs 20 usable targets.
+  /// Returns true on a reset.
+  bool reset_exposure_on_jump(std::span<const PatchTarget> targets, double sigmas, lio::State& state);
   /// computeJacobianAndUpdateEKF on `targets`, coarse to fine, through lio::iterated_update.
   SparseDirectResult update_on(std::span<const PatchTarget> targets, lio::State& state);
   /// generateVisualMapPoints: best Shi-Tomasi LiDAR plane point in each empty cell. The LiDAR points are
@@ -87,9 +94,12 @@ class SparseDirectUpdater : public lio::VisualUpdater {
   bool occluded(const Eigen::Vector2d& px, double depth) const;
   [[nodiscard]] int cell_of(const Eigen::Vector2d& px) const;
   float patch_error(const PatchTarget& t, double inv_exposure) const;
+  /// log(τ_ref·Σ ref / Σ cur) of a target; false when the patch is too dark or out of the image.
+  bool log_brightness_ratio(const PatchTarget& t, double& out) const;
   void refine_normal(VisualPoint& p, const lio::LidarFrameContext& lidar) const;
   void score_observations(VisualPoint& p);
 
+  std::vector<double> log_ratios_;  ///< reset_exposure_on_jump() scratch
   VioConfig config_;
   Camera camera_;
   CameraExtrinsics extrinsics_;
