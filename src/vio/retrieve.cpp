@@ -190,8 +190,8 @@ bool SparseDirectUpdater::reset_exposure_on_jump(std::span<const PatchTarget> ta
   const double median = *mid;
   for (double& r : log_ratios_) r = std::abs(r - median);
   std::nth_element(log_ratios_.begin(), mid, log_ratios_.end());
-  const double spread = 1.4826 * *mid;                              // robust sigma of one patch
-  const double median_var = 1.57 * spread * spread / static_cast<double>(n);  // of the median
+  const double spread = 1.4826 * *mid;  // robust sigma of one patch (MAD)
+  const double median_var = 1.57 * spread * spread / static_cast<double>(n);  // of the median (≈ π/2 σ²/n)
   const double predicted_var = state.P(lio::kExp, lio::kExp) / (state.inv_exposure * state.inv_exposure);
   const double var = predicted_var + median_var + kFloor * kFloor;
   const double d = median - std::log(state.inv_exposure);
