@@ -4,22 +4,10 @@
 #include <algorithm>
 
 #include <hylivo/hybrid/hybrid_updater.hpp>
+#include <hylivo/lio/iterated_update.hpp>
 
 namespace hylivo::hybrid {
 
-namespace {
-
-/// The body motion of the camera update applied to the scan, p' = T_post · T_prior⁻¹ · p
-/// (identity when the camera update was skipped or undone).
-struct Replace {
-  Eigen::Matrix3d dR;
-  Eigen::Vector3d dt;
-  Replace(const lio::State& prior, const lio::State& post)
-      : dR(post.R_world_imu * prior.R_world_imu.transpose()), dt(post.p_world_imu - dR * prior.p_world_imu) {}
-  [[nodiscard]] Eigen::Vector3d point(const Eigen::Vector3d& p) const { return dR * p + dt; }
-};
-
-}  // namespace
 
 void HybridUpdater::collect_lidar(const lio::LidarFrameContext& lidar, const lio::State& state) {
   lidar_points_.clear();
@@ -32,12 +20,13 @@ void HybridUpdater::collect_lidar(const lio::LidarFrameContext& lidar, const lio
   if (lidar.points_world != nullptr) {
     // The scan was placed in the world with the LiDAR posterior and is rigid
     // with the body: the camera update moves it along, p' = T_post T_prior⁻¹ p.
-    const Replace replace(lidar_prior_, state);
+    // (identity when the camera update was skipped or undone)
+    const lio::Se3 replace = lio::pose_correction(lidar_prior_, state);
     for (std::size_t i = 0; i < lidar.points_world->size(); ++i) {
       const bool plane = lidar.normals_world != nullptr && lidar.on_plane != nullptr && (*lidar.on_plane)[i] != 0 &&
                          (*lidar.normals_world)[i].squaredNorm() > 0.5;
-      lidar_points_.push_back({replace.point((*lidar.points_world)[i]),
-                               plane ? Eigen::Vector3d(replace.dR * (*lidar.normals_world)[i]) : Eigen::Vector3d::Zero()});
+      lidar_points_.push_back({replace * (*lidar.points_world)[i],
+                               plane ? Eigen::Vector3d(replace.R * (*lidar.normals_world)[i]) : Eigen::Vector3d::Zero()});
     }
   }
   const CameraPose pose = camera_pose(state);

@@ -9,6 +9,11 @@
 
 namespace hylivo::lio {
 
+Se3 pose_correction(const State& prior, const State& post) {
+  const Eigen::Matrix3d dR = post.R_world_imu * prior.R_world_imu.transpose();
+  return {dR, post.p_world_imu - dR * prior.p_world_imu};
+}
+
 State boxplus(const State& x, const StateVector& d) {
   State out = x;
   out.R_world_imu = x.R_world_imu * exp_so3(d.segment<3>(kRot));

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include <hylivo/common/so3.hpp>
+#include <hylivo/lio/iterated_update.hpp>
 #include <hylivo/vio/sparse_direct.hpp>
 
 namespace hylivo::vio {
@@ -32,18 +33,12 @@ void SparseDirectUpdater::maintain_map(const lio::State& state) {
 int SparseDirectUpdater::generate(const lio::LidarFrameContext& lidar, const lio::State& lidar_state,
                                   const lio::State& state) {
   if (lidar.points_world == nullptr || lidar.normals_world == nullptr || lidar.on_plane == nullptr) return 0;
-  // World points of the LiDAR posterior moved by the camera update: p' = R_m p + t_m.
-  Eigen::Matrix3d R_m = Eigen::Matrix3d::Identity();
-  Eigen::Vector3d t_m = Eigen::Vector3d::Zero();
-  if (config_.anchor_on_camera_pose) {
-    R_m = state.R_world_imu * lidar_state.R_world_imu.transpose();
-    t_m = state.p_world_imu - R_m * lidar_state.p_world_imu;
-  }
+  // World points of the LiDAR posterior moved by the camera update.
+  const lio::Se3 moved = config_.anchor_on_camera_pose ? lio::pose_correction(lidar_state, state) : lio::Se3{};
   Eigen::Matrix3d R;
   Eigen::Vector3d t;
   camera_pose(state, R, t);
-  const Eigen::Matrix3d R_cam_lidar_world = R * R_m;
-  const Eigen::Vector3d t_cam_lidar_world = R * t_m + t;
+  const lio::Se3 cam_from_lidar_world = lio::Se3{R, t} * moved;
   std::fill(cell_score_.begin(), cell_score_.end(), -1.F);
   std::fill(cell_lidar_.begin(), cell_lidar_.end(), -1);
   const cv::Mat& img = pyramid_.level(0);
@@ -51,7 +46,7 @@ int SparseDirectUpdater::generate(const lio::LidarFrameContext& lidar, const lio
   for (std::size_t i = 0; i < points.size(); ++i) {
     if ((*lidar.on_plane)[i] == 0) continue;
     Eigen::Vector2d uv;
-    if (!camera_.project(R_cam_lidar_world * points[i] + t_cam_lidar_world, uv) ||
+    if (!camera_.project(cam_from_lidar_world * points[i], uv) ||
         !camera_.in_image(uv, config_.border_px)) {
       continue;
     }
@@ -68,7 +63,7 @@ int SparseDirectUpdater::generate(const lio::LidarFrameContext& lidar, const lio
     const int i = cell_lidar_[c];
     if (i < 0 || cell_score_[c] < config_.min_shi_tomasi) continue;
     const auto k = static_cast<std::size_t>(i);
-    if (add_map_point(R_m * points[k] + t_m, R_m * (*lidar.normals_world)[k], state) >= 0) {
+    if (add_map_point(moved * points[k], moved.R * (*lidar.normals_world)[k], state) >= 0) {
       cell_occupied_[c] = 1;
       ++added;
     }

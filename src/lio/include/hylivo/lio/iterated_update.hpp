@@ -11,6 +11,7 @@
 // prior's rotation block). Models re-associate at every iteration.
 #include <functional>
 
+#include <hylivo/lio/manifold.hpp>
 #include <hylivo/lio/state.hpp>
 
 namespace hylivo::lio {
@@ -57,5 +58,8 @@ IteratedUpdateResult iterated_update(State& state, const MeasurementModel& model
 State boxplus(const State& x, const StateVector& delta);
 /// a ⊟ b such that b ⊞ (a ⊟ b) = a.
 StateVector boxminus(const State& a, const State& b);
+/// The rigid motion of the world an update applied to the body pose, T_post·T_prior⁻¹:
+/// points placed in the world with `prior` (a scan) move with it to where `post` puts them.
+Se3 pose_correction(const State& prior, const State& post);
 
 }  // namespace hylivo::lio
