@@ -161,7 +161,8 @@ void HybridUpdater::select_targets(const lio::State& state) {
     vio::PatchTarget& t = targets_.emplace_back();
     const auto point = static_cast<int>(correspondences_[static_cast<std::size_t>(i)].map_point);
     if (!sd_.make_target(point, state, t) || t.cell < 0 ||
-        cell_taken_[static_cast<std::size_t>(t.cell)] != 0) {
+        cell_taken_[static_cast<std::size_t>(t.cell)] != 0 ||
+        (config_.patch_error_gate && !(t.error <= sd_.error_gate()))) {
       targets_.pop_back();
       continue;
     }
@@ -308,6 +309,7 @@ void HybridUpdater::update(const ImageFrame& image, const lio::LidarFrameContext
   stats.set(Column::kVioPatchesRejected, static_cast<double>(info_.patches) - static_cast<double>(targets_.size()));
   stats.set(Column::kVioIterations, sd_result_.iterations);
   stats.set(Column::kVioStepRejected, sd_result_.rejected_steps);
+  if (!targets_.empty()) stats.set(Column::kPatchAgeS, sd_.median_age_s(targets_));
   stats.set(Column::kExposureInv, state.inv_exposure);
   stats.set(Column::kHybridOutcome, static_cast<double>(info_.outcome));
   std::swap(previous_, current_);

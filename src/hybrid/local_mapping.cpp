@@ -2,6 +2,8 @@
 // take the closest projected LiDAR point in a small window and keep or become
 // visual map points; the association carries to the next frame.
 #include <algorithm>
+#include <cmath>
+#include <limits>
 
 #include <hylivo/hybrid/hybrid_updater.hpp>
 #include <hylivo/lio/iterated_update.hpp>
@@ -66,9 +68,60 @@ void HybridUpdater::local_mapping(const lio::LidarFrameContext& lidar, const lio
   auto assign = [&](int keypoint, int map_index) {
     current_.map_point[static_cast<std::size_t>(keypoint)] = map_index;
     current_anchor_[static_cast<std::size_t>(keypoint)] = sd_.map().point(map_index).position;
+    if (static_cast<std::size_t>(map_index) >= point_claimed_.size()) {
+      point_claimed_.resize(static_cast<std::size_t>(sd_.map().capacity_used()), -1);
+    }
+    point_claimed_[static_cast<std::size_t>(map_index)] = current_.stamp;
+  };
+  auto claimed = [&](int map_index) {
+    return static_cast<std::size_t>(map_index) < point_claimed_.size() &&
+           point_claimed_[static_cast<std::size_t>(map_index)] == current_.stamp;
+  };
+  // The LiDAR point lies on the map point's surface (distance along its normal).
+  auto on_surface = [&](const Eigen::Vector3d& p, int map_index) {
+    const vio::VisualPoint& m = sd_.map().point(map_index);
+    return std::abs(m.normal.dot(p - m.position)) <= config_.refresh_distance_m;
+  };
+  // An existing map point near the LiDAR point (its visual voxel and the 26
+  // around it) that projects into the keypoint's window and lies on the same
+  // surface: the one closest to the keypoint in the image; -1 when none.
+  auto existing = [&](const features::Keypoint& k, const Eigen::Vector3d& p) {
+    const double half = 0.5 * config_.lidar_window_px;
+    double best = std::numeric_limits<double>::infinity();
+    int found = -1;
+    const double step = sd_.config().visual_voxel_size_m;
+    for (int dx = -1; dx <= 1; ++dx) {
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dz = -1; dz <= 1; ++dz) {
+          const std::vector<int>* cell = sd_.map().voxel(sd_.map().key_of(p + step * Eigen::Vector3d(dx, dy, dz)));
+          if (cell == nullptr) continue;
+          for (const int q : *cell) {
+            const vio::VisualPoint& m = sd_.map().point(q);
+            Eigen::Vector2d uv;
+            if (!m.alive || claimed(q) || !on_surface(p, q) || !sd_.project(m.position, state, uv)) continue;
+            const double du = std::abs(uv.x() - k.x), dv = std::abs(uv.y() - k.y);
+            if (du > half || dv > half) continue;
+            const double d2 = du * du + dv * dv;
+            if (d2 < best || (d2 == best && q < found)) {
+              best = d2;
+              found = q;
+            }
+          }
+        }
+      }
+    }
+    return found;
   };
   auto create = [&](int keypoint, int lidar_index) {
     const LidarSample& l = lidar_points_[static_cast<std::size_t>(lidar_index)];
+    if (config_.reuse_map_points) {
+      const int q = existing(keypoints[static_cast<std::size_t>(keypoint)], l.p);
+      if (q >= 0) {
+        assign(keypoint, q);
+        ++info_.reused;
+        return;
+      }
+    }
     // Without a plane normal the point faces the camera.
     const Eigen::Vector3d normal = l.n.squaredNorm() > 0.5 ? l.n : Eigen::Vector3d((camera_centre - l.p).normalized());
     const int id = sd_.add_map_point(l.p, normal, state);
@@ -83,12 +136,17 @@ void HybridUpdater::local_mapping(const lio::LidarFrameContext& lidar, const lio
     if (corr_inlier_[c] == 0) continue;
     const Correspondence& corr = correspondences_[c];
     const features::Keypoint& k = keypoints[static_cast<std::size_t>(corr.keypoint)];
-    const int idx = association_.lookup(k.x, k.y, config_.lidar_window_px);
-    if (idx == LidarAssociation::kNone) continue;
-    lidar_used_[static_cast<std::size_t>(idx)] = 1;
     const auto map_index = static_cast<int>(corr.map_point);
-    const Eigen::Vector3d& p = lidar_points_[static_cast<std::size_t>(idx)].p;
-    if ((p - sd_.map().point(map_index).position).norm() <= config_.refresh_distance_m) {
+    const int idx = association_.lookup(k.x, k.y, config_.lidar_window_px);
+    if (idx == LidarAssociation::kNone) {
+      if (config_.carry_without_lidar && !claimed(map_index)) {
+        assign(corr.keypoint, map_index);
+        ++info_.carried;
+      }
+      continue;
+    }
+    lidar_used_[static_cast<std::size_t>(idx)] = 1;
+    if (on_surface(lidar_points_[static_cast<std::size_t>(idx)].p, map_index) && !claimed(map_index)) {
       assign(corr.keypoint, map_index);
       ++info_.carried;
     } else {

@@ -129,8 +129,11 @@ bool SparseDirectUpdater::make_target(int index, const lio::State& state, PatchT
   t.px = uv;
   t.depth = pc.z();
   t.inv_exposure_ref = obs.inv_exposure;
+  t.error = patch_error(t, state.inv_exposure);
   return true;
 }
+
+double SparseDirectUpdater::error_gate() const { return config_.outlier_threshold * kPatchArea; }
 
 float SparseDirectUpdater::patch_error(const PatchTarget& t, double inv_exposure) const {
   int level = 0;
@@ -216,7 +219,7 @@ std::span<const PatchTarget> SparseDirectUpdater::retrieve(const lio::LidarFrame
     if (!make_target(idx, state, t) || occluded(t.px, t.depth)) targets_.pop_back();
   }
   if (config_.exposure_estimation) reset_exposure_on_jump(targets_, config_.exposure_reset_sigma, state);
-  const double max_error = config_.outlier_threshold * kPatchArea;
+  const double max_error = error_gate();
   std::size_t kept = 0;
   for (PatchTarget& t : targets_) {
     t.error = patch_error(t, state.inv_exposure);

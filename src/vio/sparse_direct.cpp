@@ -95,8 +95,23 @@ void SparseDirectUpdater::update(const ImageFrame& image, const lio::LidarFrameC
   stats.set(Column::kVioPatchesRejected, rejected_);
   stats.set(Column::kVioIterations, result.iterations);
   stats.set(Column::kVioStepRejected, result.rejected_steps);
+  if (!targets.empty()) stats.set(Column::kPatchAgeS, median_age_s(targets));
   stats.set(Column::kExposureInv, state.inv_exposure);
   stats.set(Column::kVioTotalMs, total.elapsed_ms());
+}
+
+double SparseDirectUpdater::median_age_s(std::span<const PatchTarget> targets) {
+  ages_.clear();
+  for (const PatchTarget& t : targets) {
+    if (t.point < 0) continue;
+    TimeNs first = stamp_;
+    for (const Observation& o : map_.point(t.point).observations) first = std::min(first, o.stamp);
+    ages_.push_back(to_seconds(stamp_ - first));
+  }
+  if (ages_.empty()) return 0.0;
+  const auto middle = ages_.begin() + static_cast<std::ptrdiff_t>(ages_.size() / 2);
+  std::nth_element(ages_.begin(), middle, ages_.end());
+  return *middle;
 }
 
 void SparseDirectUpdater::begin_frame(const ImageFrame& image) {

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <functional>
 
 #include <gtest/gtest.h>
 
@@ -36,7 +37,8 @@ struct Step {
 /// unobservable LiDAR direction); the scan is placed with that prior, as
 /// the LIO step would. `garbage`: every image is noise.
 std::vector<Step> run(HybridUpdater& updater, testing::PlaneScene& scene, int frames, double drift_x,
-                      bool garbage = false, bool prepare_first = false) {
+                      bool garbage = false, bool prepare_first = false,
+                      const std::function<void(int, cv::Mat&)>& edit = {}) {
   std::vector<Step> out;
   Eigen::Vector3d error = Eigen::Vector3d::Zero();
   cv::RNG rng(3);
@@ -54,6 +56,7 @@ std::vector<Step> run(HybridUpdater& updater, testing::PlaneScene& scene, int fr
     ctx.points_world = &shifted;
     ImageFrame image = scene.render(truth, truth.stamp);
     if (garbage) rng.fill(image.image, cv::RNG::UNIFORM, 0, 255);
+    if (edit) edit(k, image.image);
     Step s;
     s.stats.stamp = truth.stamp;
     s.prior_error_m = error.norm();
@@ -109,8 +112,9 @@ TEST(HybridUpdater, CorrectsDriftAlongAnUnobservedAxis) {
 }
 
 // The reprojection update of the inliers (hybrid.reprojection_sigma_px): the same drift is corrected, to
-// within a quarter of a frame's drift (the patches alone: a tenth; a keypoint's LiDAR anchor sits up to half
-// the 3x3 window beside it, 1.7 px RMS here), and the posterior differs from the patches-only one.
+// within a third of a frame's drift (the patches alone: a tenth; a keypoint's LiDAR anchor sits up to half
+// the 3x3 window beside it, 1.7 px RMS here, and a map point now keeps its anchor while it is tracked: up to
+// 5.9 mm at frame 18), and the posterior differs from the patches-only one.
 TEST(HybridUpdater, ReprojectionUpdateCorrectsDriftAlongAnUnobservedAxis) {
   HybridConfig with;
   with.reprojection_sigma_px = 5.0;
@@ -123,10 +127,76 @@ TEST(HybridUpdater, ReprojectionUpdateCorrectsDriftAlongAnUnobservedAxis) {
   double differ = 0.0;
   for (std::size_t k = 1; k < a.size(); ++k) {
     EXPECT_EQ(a[k].outcome, UpdateOutcome::kApplied) << "frame " << k;
-    EXPECT_LT(a[k].error_m, 0.25 * drift) << "frame " << k << ", prior error " << a[k].prior_error_m;
+    EXPECT_LT(a[k].error_m, 0.35 * drift) << "frame " << k << ", prior error " << a[k].prior_error_m;
     differ = std::max(differ, std::abs(a[k].error_m - b[k].error_m));
   }
   EXPECT_GT(differ, 1e-6);
+}
+
+/// Median age, in frames, of the map points the last frame's keypoints carry (first observation to now).
+double median_age_frames(const HybridUpdater& u) {
+  const TrackedFrame& f = u.current_frame();
+  std::vector<double> ages;
+  for (const MapPointId id : f.map_point) {
+    if (id == kNoMapPoint) continue;
+    TimeNs first = f.stamp;
+    for (const vio::Observation& o : u.sparse_direct().map().point(static_cast<int>(id)).observations) {
+      first = std::min(first, o.stamp);
+    }
+    ages.push_back(1e-9 * static_cast<double>(f.stamp - first) / kDt);
+  }
+  if (ages.empty()) return 0.0;
+  std::nth_element(ages.begin(), ages.begin() + static_cast<std::ptrdiff_t>(ages.size() / 2), ages.end());
+  return ages[ages.size() / 2];
+}
+
+// A map point outlives the frame-to-frame track that created it: an inlier keeps it while its LiDAR point lies on
+// the point's plane (or has none in the window), and a keypoint at an existing point's projection takes that point
+// instead of a new one. Without both, the points the keypoints carry are re-created every couple of frames, and
+// every patch is aligned with the previous frame's view (frame-to-frame drift).
+TEST(HybridUpdater, MapPointsOutliveTheFrameToFrameTracks) {
+  HybridConfig short_lived;
+  short_lived.reuse_map_points = false;
+  short_lived.carry_without_lidar = false;
+  testing::PlaneScene scene_a, scene_b;
+  auto persistent = make(scene_a);
+  auto fresh = make(scene_b, short_lived);
+  const auto a = run(*persistent, scene_a, 16, 0.01);
+  const auto b = run(*fresh, scene_b, 16, 0.01);
+  const double age_a = median_age_frames(*persistent), age_b = median_age_frames(*fresh);
+  EXPECT_GE(age_a, 4.0);
+  EXPECT_LT(age_b, 0.5 * age_a);
+  EXPECT_GT(persistent->last_info().reused + persistent->last_info().carried, 4 * persistent->last_info().created);
+  for (std::size_t k = 1; k < a.size(); ++k) EXPECT_LT(a[k].error_m, 0.1 * 0.01) << "frame " << k;
+  std::printf("median age %.1f frames (short-lived: %.1f); last frame: carried %d reused %d created %d\n", age_a, age_b,
+              persistent->last_info().carried, persistent->last_info().reused, persistent->last_info().created);
+}
+
+// The inliers' patches pass the patch-error gate of retrieveFromVisualSparseMap: from frame 6 the left half of the
+// image is 1.5x brighter (a light on that side), ORB still matches there (its tests compare intensities), but the
+// patches no longer agree with their references under the prior exposure and are left out.
+TEST(HybridUpdater, PatchErrorGateDropsPatchesThatDisagreeWithTheirReference) {
+  auto brighten_left = [](int k, cv::Mat& image) {
+    if (k < 6) return;
+    cv::Mat left = image.colRange(0, image.cols / 2);
+    left.convertTo(left, -1, 1.5, 0.0);
+  };
+  HybridConfig ungated;
+  ungated.patch_error_gate = false;
+  testing::PlaneScene scene_a, scene_b;
+  auto gated = make(scene_a);
+  auto all = make(scene_b, ungated);
+  const auto a = run(*gated, scene_a, 7, 0.0, false, false, brighten_left);
+  const auto b = run(*all, scene_b, 7, 0.0, false, false, brighten_left);
+  for (int k = 1; k < 6; ++k) {
+    EXPECT_EQ(a[k].stats.get(Column::kSparseMapSize), b[k].stats.get(Column::kSparseMapSize)) << "frame " << k;
+  }
+  const double kept = a[6].stats.get(Column::kSparseMapSize), ungated_kept = b[6].stats.get(Column::kSparseMapSize);
+  EXPECT_GT(kept, 10.0);
+  EXPECT_LT(kept, 0.75 * ungated_kept);
+  EXPECT_LT(a[6].error_m, 0.01);
+  std::printf("patches in the half-brightened frame: %.0f gated, %.0f ungated; error %.4f / %.4f m\n", kept,
+              ungated_kept, a[6].error_m, b[6].error_m);
 }
 
 TEST(HybridUpdater, NegativeReprojectionSigmaIsAConfigError) {

@@ -49,6 +49,7 @@ namespace hylivo {
   X(kVioPatchesRejected,     "vio_patches_rejected")                                     \
   X(kVioIterations,          "vio_iterations")                                           \
   X(kVioStepRejected,        "vio_step_rejected")                                        \
+  X(kPatchAgeS,              "patch_age_s")                                              \
   X(kExposureInv,            "inv_exposure")                                             \
   /* hybrid (issue 8) */                                                                 \
   X(kFeatureNum,             "FeatureNum")                                               \

@@ -22,7 +22,10 @@ struct HybridConfig {
   double max_update_sigma = 5.0;        ///< revert a camera update that moves the pose beyond this (prior σ)
   bool check_reprojection = true;       ///< revert an update that worsens the inliers' reprojection
   bool fallback_to_sd = false;          ///< too few inliers: update on the sparse-direct candidates instead
-  double refresh_distance_m = 0.1;      ///< an inlier's LiDAR point farther than this from its map point re-anchors it
+  double refresh_distance_m = 0.1;      ///< an inlier's LiDAR point farther than this from its map point's plane re-anchors it
+  bool carry_without_lidar = true;      ///< an inlier without a LiDAR point in its window keeps its map point
+  bool patch_error_gate = true;         ///< drop an inlier's patch whose error exceeds vio.outlier_threshold (as retrieve)
+  bool reuse_map_points = true;         ///< a keypoint takes an existing map point at its LiDAR point before creating one
   double lidar_memory_s = 0.1;          ///< LiDAR points of the last this-many seconds serve the keypoint association
   /// > 0: the RANSAC inliers also update the pose through their reprojection error with this sigma (px),
   /// before the sparse-direct update (a hylivo extension); 0: the paper's method (features select patches only).
@@ -46,7 +49,16 @@ void fields(V& v, HybridConfig& c) {
   v("max_update_sigma", c.max_update_sigma, "revert a camera update larger than this many prior sigmas");
   v("check_reprojection", c.check_reprojection, "revert a camera update that worsens the inliers' reprojection error");
   v("fallback_to_sd", c.fallback_to_sd, "with too few inliers, update on the sparse-direct candidates instead of skipping");
-  v("refresh_distance_m", c.refresh_distance_m, "re-anchor a tracked map point whose LiDAR point is farther than this (m)");
+  v("refresh_distance_m", c.refresh_distance_m,
+    "re-anchor a tracked map point whose LiDAR point is farther than this from the point's plane (m)");
+  v("carry_without_lidar", c.carry_without_lidar,
+    "an inlier without a LiDAR point in its window keeps its map point (false: the track ends)");
+  v("patch_error_gate", c.patch_error_gate,
+    "drop an inlier's patch whose photometric error under the prior exceeds vio.outlier_threshold, the gate "
+    "retrieveFromVisualSparseMap applies to the sparse-direct candidates (false: every inlier's patch is used)");
+  v("reuse_map_points", c.reuse_map_points,
+    "a keypoint takes an existing map point that lies on its LiDAR point's surface and projects into its window, "
+    "before a new one is created (false: always a new point)");
   v("lidar_memory_s", c.lidar_memory_s,
     "keypoints associate with the LiDAR points of the last this-many seconds (>= one sweep period: a camera step "
     "between sweeps holds only part of the sweep)");

@@ -55,6 +55,7 @@ struct HybridFrameInfo {
   int patches = 0;
   int carried = 0;     ///< keypoint associations carried to the next frame
   int created = 0;     ///< new map points from keypoints
+  int reused = 0;      ///< keypoints that took an existing map point (hybrid.reuse_map_points)
   double prior_rms_px = 0.0;  ///< inliers' reprojection error under the prior pose
   double post_rms_px = 0.0;   ///< ... under the posterior
 };
@@ -138,6 +139,7 @@ class HybridUpdater : public lio::VisualUpdater {
   std::vector<Eigen::Vector2d> lidar_pixels_;
   std::vector<double> lidar_depth_;
   std::vector<unsigned char> lidar_used_;
+  std::vector<TimeNs> point_claimed_;  ///< per map point: stamp of the frame whose keypoint took it
   std::vector<int> order_;
   vio::SparseDirectResult sd_result_;
   lio::State lidar_prior_;  ///< the state the LiDAR points were placed with (before the camera update)

@@ -75,11 +75,18 @@ class SparseDirectUpdater : public lio::VisualUpdater {
   /// Map upkeep of update() for callers of the stage API: every
   /// `evict_every_frames` frames, evicts far and long-unseen map points.
   void maintain_map(const lio::State& state);
-  /// Builds the update target of map point `index` for the current frame (no error gate).
+  /// Builds the update target of map point `index` for the current frame; `target.error` is its
+  /// patch error under `state` (not gated: compare it with error_gate()).
   bool make_target(int index, const lio::State& state, PatchTarget& target) const;
+  /// Median age of the targets' map points (s): the current frame's stamp minus that of the oldest
+  /// observation each keeps (frames.csv `patch_age_s`; how long the map anchors the patches). 0 when none.
+  double median_age_s(std::span<const PatchTarget> targets);
+  /// retrieve()'s patch-error threshold (vio.outlier_threshold × patch area).
+  [[nodiscard]] double error_gate() const;
 
   // --- accessors ---------------------------------------------------------
   [[nodiscard]] const Camera& camera() const { return camera_; }
+  [[nodiscard]] const VioConfig& config() const { return config_; }
   [[nodiscard]] const CameraExtrinsics& extrinsics() const { return extrinsics_; }
   [[nodiscard]] const VisualMap& map() const { return map_; }
   [[nodiscard]] const ImagePyramid& pyramid() const { return pyramid_; }
@@ -100,6 +107,7 @@ class SparseDirectUpdater : public lio::VisualUpdater {
   void score_observations(VisualPoint& p);
 
   std::vector<double> log_ratios_;  ///< reset_exposure_on_jump() scratch
+  std::vector<double> ages_;        ///< median_age_s() scratch
   VioConfig config_;
   Camera camera_;
   CameraExtrinsics extrinsics_;
