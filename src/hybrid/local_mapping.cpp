@@ -3,7 +3,6 @@
 // visual map points; the association carries to the next frame.
 #include <algorithm>
 #include <cmath>
-#include <limits>
 
 #include <hylivo/hybrid/hybrid_updater.hpp>
 #include <hylivo/lio/iterated_update.hpp>
@@ -82,35 +81,26 @@ void HybridUpdater::local_mapping(const lio::LidarFrameContext& lidar, const lio
     const vio::VisualPoint& m = sd_.map().point(map_index);
     return std::abs(m.normal.dot(p - m.position)) <= config_.refresh_distance_m;
   };
-  // An existing map point near the LiDAR point (its visual voxel and the 26
-  // around it) that projects into the keypoint's window and lies on the same
-  // surface: the one closest to the keypoint in the image; -1 when none.
-  auto existing = [&](const features::Keypoint& k, const Eigen::Vector3d& p) {
-    const double half = 0.5 * config_.lidar_window_px;
-    double best = std::numeric_limits<double>::infinity();
-    int found = -1;
-    const double step = sd_.config().visual_voxel_size_m;
-    for (int dx = -1; dx <= 1; ++dx) {
-      for (int dy = -1; dy <= 1; ++dy) {
-        for (int dz = -1; dz <= 1; ++dz) {
-          const std::vector<int>* cell = sd_.map().voxel(sd_.map().key_of(p + step * Eigen::Vector3d(dx, dy, dz)));
-          if (cell == nullptr) continue;
-          for (const int q : *cell) {
-            const vio::VisualPoint& m = sd_.map().point(q);
-            Eigen::Vector2d uv;
-            if (!m.alive || claimed(q) || !on_surface(p, q) || !sd_.project(m.position, state, uv)) continue;
-            const double du = std::abs(uv.x() - k.x), dv = std::abs(uv.y() - k.y);
-            if (du > half || dv > half) continue;
-            const double d2 = du * du + dv * dv;
-            if (d2 < best || (d2 == best && q < found)) {
-              best = d2;
-              found = q;
-            }
-          }
-        }
-      }
+  // The map points in view, projected under the posterior: a keypoint may take
+  // the one closest to it in its window when it lies on the keypoint's LiDAR
+  // point's surface (one per pixel, the nearest along the ray).
+  if (config_.reuse_map_points) {
+    map_pixels_.clear();
+    map_depth_.clear();
+    for (const int q : sd_.visible_points()) {
+      const Eigen::Vector3d pc = pose.R_cam_world * sd_.map().point(q).position + pose.t_cam_world;
+      Eigen::Vector2d uv;
+      const bool visible = sd_.camera().project(pc, uv);
+      map_pixels_.push_back(visible ? uv : Eigen::Vector2d(-1.0, -1.0));
+      map_depth_.push_back(visible ? pc.z() : -1.0);
     }
-    return found;
+    map_index_.build(sd_.camera().width(), sd_.camera().height(), map_pixels_, map_depth_);
+  }
+  auto existing = [&](const features::Keypoint& k, const Eigen::Vector3d& p) {
+    const int j = map_index_.lookup(k.x, k.y, config_.lidar_window_px);
+    if (j == LidarAssociation::kNone) return -1;
+    const int q = sd_.visible_points()[static_cast<std::size_t>(j)];
+    return sd_.map().point(q).alive && !claimed(q) && on_surface(p, q) ? q : -1;
   };
   auto create = [&](int keypoint, int lidar_index) {
     const LidarSample& l = lidar_points_[static_cast<std::size_t>(lidar_index)];
@@ -129,9 +119,9 @@ void HybridUpdater::local_mapping(const lio::LidarFrameContext& lidar, const lio
     assign(keypoint, id);
     ++info_.created;
   };
-  // Inliers keep their map point when their LiDAR point agrees with it, are
-  // re-anchored on the LiDAR point when it does not, and are discarded
-  // without a LiDAR point in the window.
+  // Inliers keep their map point when their LiDAR point lies on its plane, are
+  // re-anchored on the LiDAR point when it does not, and keep it without a
+  // LiDAR point in the window (hybrid.carry_without_lidar; off: the track ends).
   for (std::size_t c = 0; c < correspondences_.size(); ++c) {
     if (corr_inlier_[c] == 0) continue;
     const Correspondence& corr = correspondences_[c];

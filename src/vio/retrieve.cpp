@@ -78,6 +78,7 @@ void SparseDirectUpdater::select_cells(const lio::State& state) {
   std::fill(cell_depth_.begin(), cell_depth_.end(), std::numeric_limits<float>::infinity());
   std::fill(cell_point_.begin(), cell_point_.end(), -1);
   std::fill(cell_occupied_.begin(), cell_occupied_.end(), 0);
+  visible_.clear();
   for (const std::uint64_t key : voxel_keys_) {
     const std::vector<int>* indices = map_.voxel(key);
     if (indices == nullptr) continue;
@@ -85,6 +86,7 @@ void SparseDirectUpdater::select_cells(const lio::State& state) {
       const Eigen::Vector3d pc = R * map_.point(idx).position + t;
       Eigen::Vector2d uv;
       if (!camera_.project(pc, uv) || !camera_.in_image(uv, config_.border_px)) continue;
+      visible_.push_back(idx);
       const auto c = static_cast<std::size_t>(cell_of(uv));
       cell_occupied_[c] = 1;
       if (pc.z() < cell_depth_[c]) {

@@ -13,8 +13,10 @@
 //      prior sigmas or worsens the inliers' reprojection error is undone
 //   5. generateVisualMapPoints, descriptor-based: each inlier keypoint, and
 //      each new keypoint, takes the closest projected LiDAR point in the 3x3
-//      window (none -> discarded) and keeps / becomes a map point; the
-//      association carries to the next frame
+//      window; an inlier keeps its map point while that point lies on the map
+//      point's plane (or there is none), another keypoint takes an existing
+//      map point there or becomes a new one (none in the window -> discarded);
+//      the association carries to the next frame
 //   6. updateVisualMapPoints, updateReferencePatch (vio stage API)
 #include <memory>
 #include <span>
@@ -139,6 +141,9 @@ class HybridUpdater : public lio::VisualUpdater {
   std::vector<Eigen::Vector2d> lidar_pixels_;
   std::vector<double> lidar_depth_;
   std::vector<unsigned char> lidar_used_;
+  LidarAssociation map_index_;             ///< the visible map points by pixel (hybrid.reuse_map_points)
+  std::vector<Eigen::Vector2d> map_pixels_;
+  std::vector<double> map_depth_;
   std::vector<TimeNs> point_claimed_;  ///< per map point: stamp of the frame whose keypoint took it
   std::vector<int> order_;
   vio::SparseDirectResult sd_result_;

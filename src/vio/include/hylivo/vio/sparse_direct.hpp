@@ -91,6 +91,9 @@ class SparseDirectUpdater : public lio::VisualUpdater {
   [[nodiscard]] const VisualMap& map() const { return map_; }
   [[nodiscard]] const ImagePyramid& pyramid() const { return pyramid_; }
   [[nodiscard]] int rejected_last_retrieve() const { return rejected_; }
+  /// Every map point the last retrieve() found in view (inside the image border, in the voxels it
+  /// searched), before the per-cell selection, occlusion check and error gate.
+  [[nodiscard]] std::span<const int> visible_points() const { return visible_; }
   /// Pixel of a world point under `state`; false when behind the camera.
   bool project(const Eigen::Vector3d& p_world, const lio::State& state, Eigen::Vector2d& uv) const;
 
@@ -127,6 +130,7 @@ class SparseDirectUpdater : public lio::VisualUpdater {
   std::vector<std::pair<std::uint64_t, int>> lidar_keys_;  ///< (visual voxel, LiDAR point), sorted
   std::vector<std::uint64_t> voxel_keys_, previous_keys_;
   std::vector<PatchTarget> targets_;
+  std::vector<int> visible_;  ///< map points projected in view by the last retrieve()
   std::vector<int> refresh_;
   std::vector<float> scratch_;
   int rejected_ = 0;
