@@ -9,6 +9,20 @@
 
 namespace hylivo::hybrid {
 
+namespace {
+
+/// Appends the pixel and depth of world point `p` under `pose` (-1, -1 and depth -1 when not visible:
+/// LidarAssociation::build ignores it).
+void append_projection(const vio::Camera& camera, const CameraPose& pose, const Eigen::Vector3d& p,
+                       std::vector<Eigen::Vector2d>& pixels, std::vector<double>& depth) {
+  const Eigen::Vector3d pc = pose.R_cam_world * p + pose.t_cam_world;
+  Eigen::Vector2d uv;
+  const bool visible = camera.project(pc, uv);
+  pixels.push_back(visible ? uv : Eigen::Vector2d(-1.0, -1.0));
+  depth.push_back(visible ? pc.z() : -1.0);
+}
+
+}  // namespace
 
 void HybridUpdater::collect_lidar(const lio::LidarFrameContext& lidar, const lio::State& state) {
   lidar_points_.clear();
@@ -33,13 +47,7 @@ void HybridUpdater::collect_lidar(const lio::LidarFrameContext& lidar, const lio
   const CameraPose pose = camera_pose(state);
   lidar_pixels_.clear();
   lidar_depth_.clear();
-  for (const LidarSample& s : lidar_points_) {
-    const Eigen::Vector3d pc = pose.R_cam_world * s.p + pose.t_cam_world;
-    Eigen::Vector2d uv;
-    const bool visible = sd_.camera().project(pc, uv);
-    lidar_pixels_.push_back(visible ? uv : Eigen::Vector2d(-1.0, -1.0));
-    lidar_depth_.push_back(visible ? pc.z() : -1.0);
-  }
+  for (const LidarSample& s : lidar_points_) append_projection(sd_.camera(), pose, s.p, lidar_pixels_, lidar_depth_);
   association_.build(sd_.camera().width(), sd_.camera().height(), lidar_pixels_, lidar_depth_);
   lidar_used_.assign(lidar_pixels_.size(), 0);
 }
@@ -88,11 +96,7 @@ void HybridUpdater::local_mapping(const lio::LidarFrameContext& lidar, const lio
     map_pixels_.clear();
     map_depth_.clear();
     for (const int q : sd_.visible_points()) {
-      const Eigen::Vector3d pc = pose.R_cam_world * sd_.map().point(q).position + pose.t_cam_world;
-      Eigen::Vector2d uv;
-      const bool visible = sd_.camera().project(pc, uv);
-      map_pixels_.push_back(visible ? uv : Eigen::Vector2d(-1.0, -1.0));
-      map_depth_.push_back(visible ? pc.z() : -1.0);
+      append_projection(sd_.camera(), pose, sd_.map().point(q).position, map_pixels_, map_depth_);
     }
     map_index_.build(sd_.camera().width(), sd_.camera().height(), map_pixels_, map_depth_);
   }

@@ -104,9 +104,7 @@ double SparseDirectUpdater::median_age_s(std::span<const PatchTarget> targets) {
   ages_.clear();
   for (const PatchTarget& t : targets) {
     if (t.point < 0) continue;
-    TimeNs first = stamp_;
-    for (const Observation& o : map_.point(t.point).observations) first = std::min(first, o.stamp);
-    ages_.push_back(to_seconds(stamp_ - first));
+    ages_.push_back(to_seconds(stamp_ - map_.point(t.point).oldest_stamp(stamp_)));
   }
   if (ages_.empty()) return 0.0;
   const auto middle = ages_.begin() + static_cast<std::ptrdiff_t>(ages_.size() / 2);

@@ -139,11 +139,8 @@ double median_age_frames(const HybridUpdater& u) {
   std::vector<double> ages;
   for (const MapPointId id : f.map_point) {
     if (id == kNoMapPoint) continue;
-    TimeNs first = f.stamp;
-    for (const vio::Observation& o : u.sparse_direct().map().point(static_cast<int>(id)).observations) {
-      first = std::min(first, o.stamp);
-    }
-    ages.push_back(1e-9 * static_cast<double>(f.stamp - first) / kDt);
+    const TimeNs first = u.sparse_direct().map().point(static_cast<int>(id)).oldest_stamp(f.stamp);
+    ages.push_back(to_seconds(f.stamp - first) / kDt);
   }
   if (ages.empty()) return 0.0;
   std::nth_element(ages.begin(), ages.begin() + static_cast<std::ptrdiff_t>(ages.size() / 2), ages.end());

@@ -86,7 +86,6 @@ class SparseDirectUpdater : public lio::VisualUpdater {
 
   // --- accessors ---------------------------------------------------------
   [[nodiscard]] const Camera& camera() const { return camera_; }
-  [[nodiscard]] const VioConfig& config() const { return config_; }
   [[nodiscard]] const CameraExtrinsics& extrinsics() const { return extrinsics_; }
   [[nodiscard]] const VisualMap& map() const { return map_; }
   [[nodiscard]] const ImagePyramid& pyramid() const { return pyramid_; }

@@ -7,6 +7,7 @@
 // the observation's patch; the border lets the affine warp rotate and scale
 // it). Memory is bounded: observations per point are capped and points that
 // left the local map or were not seen for long are evicted.
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <unordered_map>
@@ -55,6 +56,12 @@ struct VisualPoint {
   std::int64_t last_seen = 0;   ///< frame counter when it was last used or created
   std::uint64_t voxel = 0;
   bool alive = false;
+
+  /// Stamp of the oldest observation the point keeps (`now` when it has none).
+  [[nodiscard]] TimeNs oldest_stamp(TimeNs now) const {
+    for (const Observation& o : observations) now = std::min(now, o.stamp);
+    return now;
+  }
 };
 
 class VisualMap {
