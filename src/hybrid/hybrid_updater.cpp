@@ -43,6 +43,11 @@ void check_config(const HybridConfig& c) {
   }
 }
 
+std::unique_ptr<FeatureFrontend> checked(std::unique_ptr<FeatureFrontend> frontend) {
+  if (!frontend) fail(ErrorCode::kConfig, "hybrid: no feature front-end given");
+  return frontend;
+}
+
 PoseRansacOptions ransac_options(const HybridConfig& c, const vio::Camera& camera) {
   PoseRansacOptions o;
   o.fx = camera.fx();
@@ -60,8 +65,10 @@ PoseRansacOptions ransac_options(const HybridConfig& c, const vio::Camera& camer
 
 HybridUpdater::HybridUpdater(const SensorConfig& sensors, const vio::VioConfig& vio, const HybridConfig& config,
                              std::unique_ptr<FeatureFrontend> frontend)
-    : config_((check_config(config), config)), sd_(sensors, vio), frontend_(std::move(frontend)) {
-  if (!frontend_) fail(ErrorCode::kConfig, "hybrid: no feature front-end given");
+    : config_((check_config(config), config)),
+      sd_(sensors, vio),
+      frontend_(checked(std::move(frontend))),
+      prefetcher_(*frontend_) {
   ransac_.set_options(ransac_options(config_, sd_.camera()));
   grid_cell_px_ = std::max(1, sd_.camera().height() / std::max(1, vio.grid_divisor));
   grid_cols_ = (sd_.camera().width() + grid_cell_px_ - 1) / grid_cell_px_;
@@ -78,22 +85,19 @@ CameraPose HybridUpdater::camera_pose(const lio::State& state) const {
   return pose;
 }
 
-void HybridUpdater::prepare(const ImageFrame& image) {
-  prepared_ms_ = frontend_->extract(image.image, current_.features);
-  const cv::Size camera_size(sd_.camera().width(), sd_.camera().height());
-  rescale_keypoints(current_.features, current_.features.image_size, camera_size);
-  prepared_stamp_ = image.stamp;
-  prepared_ = true;
-}
+bool HybridUpdater::prefetch(const ImageFrame& image) { return prefetcher_.push(image.stamp, image.image); }
 
 void HybridUpdater::extract_current(const ImageFrame& image, FrameStats& stats) {
-  if (!prepared_ || prepared_stamp_ != image.stamp) prepare(image);
-  prepared_ = false;
+  Stopwatch wait;
+  extraction_ms_ = prefetcher_.take(image.stamp, image.image, current_.features);
+  extraction_wait_ms_ = wait.elapsed_ms();
+  const cv::Size camera_size(sd_.camera().width(), sd_.camera().height());
+  rescale_keypoints(current_.features, current_.features.image_size, camera_size);
   current_.stamp = image.stamp;
   current_.valid = true;
   current_.reset_associations();
   current_anchor_.assign(current_.features.keypoints.size(), Eigen::Vector3d::Zero());
-  stats.set(Column::kFeatureExtractionMs, prepared_ms_);
+  stats.set(Column::kFeatureExtractionMs, extraction_ms_);
   stats.set(Column::kFeatureNum, static_cast<double>(current_.features.keypoints.size()));
 }
 
@@ -282,7 +286,6 @@ void HybridUpdater::update(const ImageFrame& image, const lio::LidarFrameContext
   Stopwatch total;
   info_ = HybridFrameInfo{};
   sd_result_ = vio::SparseDirectResult{};
-  const bool extracted_early = prepared_ && prepared_stamp_ == image.stamp;
   extract_current(image, stats);
   Stopwatch lap;
   sd_.begin_frame(image);
@@ -314,8 +317,9 @@ void HybridUpdater::update(const ImageFrame& image, const lio::LidarFrameContext
   stats.set(Column::kHybridOutcome, static_cast<double>(info_.outcome));
   std::swap(previous_, current_);
   std::swap(previous_anchor_, current_anchor_);
-  // VIO time of the frame, feature extraction included wherever it ran.
-  stats.set(Column::kVioTotalMs, total.elapsed_ms() + (extracted_early ? prepared_ms_ : 0.0));
+  // VIO time of the frame, feature extraction included wherever it ran (the
+  // wait for a prefetched extraction is not VIO work).
+  stats.set(Column::kVioTotalMs, total.elapsed_ms() - extraction_wait_ms_ + extraction_ms_);
 }
 
 std::unique_ptr<HybridUpdater> make_hybrid_updater(std::string_view frontend, const SensorConfig& sensors,

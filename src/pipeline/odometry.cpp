@@ -11,7 +11,6 @@
 #include <limits>
 
 #include <tbb/global_control.h>
-#include <tbb/task_group.h>
 
 #include <hylivo/common/error.hpp>
 #include <hylivo/common/timer.hpp>
@@ -62,6 +61,7 @@ struct Odometry::Impl {
   TimeNs last_image_used = kNever;  ///< stamp of the last image queued for a camera step
   std::deque<TimeNs> scan_ends;  ///< LIO-only step times
   std::deque<ImageFrame> images;
+  bool prefetching = false;  ///< the updater extracts ahead (VisualUpdater::prefetch accepted an image)
   std::vector<lio::RawPoint> pending, keep, step_points;
 };
 
@@ -110,6 +110,10 @@ void Odometry::Impl::on_image(const ImageFrame& image) {
   }
   last_image_used = image.stamp;
   images.push_back(image);
+  // Feature extraction starts now on the updater's thread and overlaps the
+  // reading of the bag, the LiDAR update and the camera update of the images
+  // before this one; update() of this image waits for it.
+  if (config.run.overlap_extraction && visual->prefetch(image)) prefetching = true;
 }
 
 void Odometry::Impl::take_points_until(TimeNs t) {
@@ -129,25 +133,7 @@ void Odometry::Impl::step(TimeNs t, const ImageFrame* image) {
   const double propagate_ms = sw.lap_ms();
   stats.set(Column::kLioPropagateMs, propagate_ms);
   take_points_until(t);
-  if (image != nullptr && visual && config.run.overlap_extraction) {
-    // The camera's image-only work (feature extraction) overlaps the LiDAR
-    // update of the same stamp; update() below does not depend on whether it
-    // ran. The extraction stays on this thread: OpenCV's parallel loops (DNN)
-    // run in their own TBB arena, which a free worker joins once the LiDAR task
-    // is done, but a thread waiting on a task_group does not — in a task the
-    // extraction ran on one core (XFeat 68 ms instead of 42 ms, measured).
-    tbb::task_group lidar;
-    lidar.run([&] { lio.update(step_points, stats); });
-    try {
-      visual->prepare(*image);
-    } catch (...) {
-      lidar.wait();
-      throw;
-    }
-    lidar.wait();  // rethrows an error of the LiDAR update
-  } else {
-    lio.update(step_points, stats);
-  }
+  lio.update(step_points, stats);
   stats.set(Column::kLioTotalMs, stats.get(Column::kLioTotalMs) + propagate_ms);
   if (image != nullptr && visual) visual->update(*image, lio.context(), lio.state(), stats);
   stats.set(Column::kStepTotalMs, total.elapsed_ms());
@@ -174,7 +160,14 @@ void Odometry::Impl::process_ready(bool at_end) {
     return;
   }
   for (;;) {
-    if (!images.empty() && images.front().stamp <= imu_limit && (images.front().stamp <= lidar_covered || at_end)) {
+    // With extraction ahead, an image's step waits for the next image (or a
+    // gap), so that the next extraction runs during this step: one camera
+    // period of latency for a busy extraction thread. The steps and their
+    // inputs are the same either way.
+    const bool hold = prefetching && !at_end && images.size() == 1 &&
+                      !(lidar_covered != kNever && lidar_covered - images.front().stamp > kMaxStepGap);
+    if (!images.empty() && images.front().stamp <= imu_limit && (images.front().stamp <= lidar_covered || at_end) &&
+        !hold) {
       const ImageFrame image = images.front();
       images.pop_front();
       step(image.stamp, &image);

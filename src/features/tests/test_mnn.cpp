@@ -11,6 +11,9 @@
 #include <hylivo/features/mnn.hpp>
 
 // Counts heap allocations of this test binary (steady-state allocation check).
+// The replacement operator new uses malloc, which GCC's inliner may flag as
+// mismatched with the replacement delete's free.
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 namespace {
 std::atomic<long> g_allocations{0};
 }  // namespace
@@ -90,7 +93,7 @@ TEST(Mnn, AgreesWithBruteForceForOddShapesKernelsAndStripes) {
     for (int i = 0; i < std::min(s.na, s.nb); i += 3) a.descriptors.row(i).copyTo(b.descriptors.row(s.nb - 1 - i));
     for (const double min_cossim : {-1.0, 0.5}) {
       const auto want = brute_force(a, b, min_cossim);
-      for (const GemmKernel kernel : {GemmKernel::kAuto, GemmKernel::kPortable}) {
+      for (const GemmKernel kernel : {GemmKernel::kAuto, GemmKernel::kAvx2, GemmKernel::kPortable}) {
         for (const int stripes : {1, 3}) {
           MnnConfig c;
           c.min_cossim = min_cossim;
@@ -105,13 +108,31 @@ TEST(Mnn, AgreesWithBruteForceForOddShapesKernelsAndStripes) {
   }
 }
 
+// The AVX-512 and AVX2 tiles differ in shape, not in arithmetic: the same
+// similarities to the bit, hence the same matches, wherever the CPU has both.
+TEST(Mnn, SimdKernelsGiveTheSameFloats) {
+  const Features a = random_unit(1001, 64, 21);
+  Features b = random_unit(997, 64, 22);
+  for (int i = 0; i < 900; i += 2) a.descriptors.row(i).copyTo(b.descriptors.row(996 - i));
+  for (const int stripes : {1, 3}) {
+    MnnMatcher best(MnnConfig{}, stripes, GemmKernel::kAuto);
+    MnnMatcher avx2(MnnConfig{}, stripes, GemmKernel::kAvx2);
+    std::vector<Match> x;
+    std::vector<Match> y;
+    best.match(a, b, x);
+    avx2.match(a, b, y);
+    ASSERT_GT(x.size(), 400U);
+    expect_same(x, y, 0.0);
+  }
+}
+
 TEST(Mnn, TiesGoToTheFirstIndex) {
   Features a = random_unit(2, 16, 3);
   Features b;
   b.descriptors = cv::Mat(5, 16, CV_32F);
   for (int j = 0; j < 5; ++j) a.descriptors.row(0).copyTo(b.descriptors.row(j));  // all equal
   a.descriptors.row(0).copyTo(a.descriptors.row(1));
-  for (const GemmKernel kernel : {GemmKernel::kAuto, GemmKernel::kPortable}) {
+  for (const GemmKernel kernel : {GemmKernel::kAuto, GemmKernel::kAvx2, GemmKernel::kPortable}) {
     MnnMatcher matcher(MnnConfig{}, 1, kernel);
     std::vector<Match> got;
     matcher.match(a, b, got);
@@ -140,7 +161,7 @@ TEST(Mnn, MatchRowsIsMatchFilteredToTheRows) {
     for (int i = 0; i < std::min(s.na, s.nb); i += 2) a.descriptors.row(i).copyTo(b.descriptors.row(s.nb - 1 - i));
     // Ties across the subset's boundary: a row outside it equal to one inside.
     a.descriptors.row(0).copyTo(a.descriptors.row(s.na - 1));
-    for (const GemmKernel kernel : {GemmKernel::kAuto, GemmKernel::kPortable}) {
+    for (const GemmKernel kernel : {GemmKernel::kAuto, GemmKernel::kAvx2, GemmKernel::kPortable}) {
       for (const int stripes : {1, 3}) {
         MnnMatcher matcher(MnnConfig{}, stripes, kernel);
         std::vector<Match> all;

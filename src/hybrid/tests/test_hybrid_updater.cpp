@@ -1,7 +1,7 @@
 // The hybrid updater on a textured ground plane (ORB + Hamming): it keeps an
 // accurate prior accurate, corrects a LiDAR-like drift along an unobserved
 // axis, does no harm on images without usable structure, and gives the same
-// result whether prepare() ran first or not.
+// result whether prefetch() ran first or not.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -60,7 +60,7 @@ std::vector<Step> run(HybridUpdater& updater, testing::PlaneScene& scene, int fr
     Step s;
     s.stats.stamp = truth.stamp;
     s.prior_error_m = error.norm();
-    if (prepare_first) updater.prepare(image);
+    if (prepare_first) updater.prefetch(image);
     updater.update(image, ctx, state, s.stats);
     error = state.p_world_imu - truth.p_world_imu;
     s.error_m = error.norm();

@@ -19,7 +19,9 @@ struct SimilarityArgmax {
   std::vector<std::int32_t> col_arg;
 };
 
-enum class GemmKernel { kAuto, kPortable };
+/// kAuto: AVX-512 where the CPU has it, else AVX2+FMA, else portable; kAvx2:
+/// at most AVX2 (the SIMD kernels give the same floats); kPortable: no SIMD.
+enum class GemmKernel { kAuto, kAvx2, kPortable };
 
 /// Reusable buffers (packed B, per-stripe column maxima): no allocation once
 /// they have grown to the largest problem seen.

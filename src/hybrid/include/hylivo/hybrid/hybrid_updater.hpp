@@ -2,8 +2,9 @@
 // The hybrid visual update (the paper's method, ../shared/DESIGN.md §6), one
 // camera frame:
 //   1. retrieveFromVisualSparseMap   map points in view (vio stage API)
-//   2. features of the current image (prepare(): may run concurrently with
-//      the LiDAR update) matched to the previous frame's
+//   2. features of the current image (extracted ahead on a background thread
+//      when prefetch() was called, see prefetch.hpp) matched to the previous
+//      frame's
 //   3. matches whose previous keypoint carries a map point -> 2D-3D
 //      correspondences -> RANSAC on the reprojection error under the
 //      predicted (post-LIO) camera pose -> inliers
@@ -30,6 +31,7 @@
 #include <hylivo/hybrid/frontend.hpp>
 #include <hylivo/hybrid/lidar_association.hpp>
 #include <hylivo/hybrid/pose_ransac.hpp>
+#include <hylivo/hybrid/prefetch.hpp>
 #include <hylivo/hybrid/tracks.hpp>
 #include <hylivo/lio/visual_updater.hpp>
 #include <hylivo/vio/config.hpp>
@@ -68,10 +70,9 @@ class HybridUpdater : public lio::VisualUpdater {
   HybridUpdater(const SensorConfig& sensors, const vio::VioConfig& vio, const HybridConfig& config,
                 std::unique_ptr<FeatureFrontend> frontend);
 
-  /// Feature extraction of `image` (only reads it). Call it before update()
-  /// of the same image, possibly on another thread while the LiDAR update
-  /// runs, never concurrently with update(). Without it, update() extracts.
-  void prepare(const ImageFrame& image) override;
+  /// Queues the feature extraction of `image` on the background thread
+  /// (lio::VisualUpdater::prefetch). Without it, update() extracts.
+  bool prefetch(const ImageFrame& image) override;
 
   void update(const ImageFrame& image, const lio::LidarFrameContext& lidar, lio::State& state,
               FrameStats& stats) override;
@@ -108,9 +109,9 @@ class HybridUpdater : public lio::VisualUpdater {
   TrackedFrame current_;
   std::vector<Eigen::Vector3d> previous_anchor_;  ///< map point position per previous keypoint
   std::vector<Eigen::Vector3d> current_anchor_;
-  TimeNs prepared_stamp_ = -1;
-  double prepared_ms_ = 0.0;
-  bool prepared_ = false;
+  FeaturePrefetcher prefetcher_;  ///< uses frontend_ (declared before it)
+  double extraction_ms_ = 0.0;   ///< feature extraction of the current image, wherever it ran
+  double extraction_wait_ms_ = 0.0;  ///< time update() spent in prefetcher_.take()
 
   std::vector<features::Match> matches_;
   std::vector<int> tracked_rows_;  ///< previous keypoints that carry a map point

@@ -30,11 +30,13 @@ struct LidarFrameContext {
 class VisualUpdater {
  public:
   virtual ~VisualUpdater() = default;
-  /// Optional work that needs only the image (e.g. feature extraction). The
-  /// pipeline may run it concurrently with the LiDAR update of the same
-  /// stamp, never concurrently with update(); update() must give the same
-  /// result whether or not prepare() ran first.
-  virtual void prepare(const ImageFrame& /*image*/) {}
+  /// Starts the work that needs only the image (feature extraction) on a
+  /// background thread, so that it overlaps what the caller does until
+  /// update() of that image: reading input, the LiDAR update, update() of
+  /// earlier images. Call it in stamp order. Returns false if nothing was
+  /// started (nothing to do, or too many images ahead). update() gives the
+  /// same result whether or not it ran.
+  virtual bool prefetch(const ImageFrame& /*image*/) { return false; }
   /// Runs the camera update on `state` in place and fills its stats columns.
   virtual void update(const ImageFrame& image, const LidarFrameContext& lidar, State& state,
                       FrameStats& stats) = 0;

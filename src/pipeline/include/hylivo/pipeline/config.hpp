@@ -30,7 +30,7 @@ struct RunOptions {
   double start_skip_s = 0.0;  ///< skip this much of the bag's start (e.g. MARS-LVIG hover)
   double duration_s = 0.0;    ///< process at most this long (0: all)
   int threads = 2;            ///< worker threads (TBB)
-  bool overlap_extraction = true;  ///< extract image features while the LiDAR update of the same stamp runs
+  bool overlap_extraction = true;  ///< extract image features on a background thread from the image's arrival
   double max_camera_rate_hz = 0.0;  ///< use at most this many images per second (0: every image)
 };
 template <class V>
@@ -39,7 +39,8 @@ void fields(V& v, RunOptions& c) {
   v("duration_s", c.duration_s, "process at most this many seconds (0: all)");
   v("threads", c.threads, "worker threads");
   v("overlap_extraction", c.overlap_extraction,
-    "extract image features concurrently with the LiDAR update of the same stamp (same result either way)");
+    "extract image features on a background thread as soon as the image arrives, overlapping the LiDAR update "
+    "and the camera update of the previous image (same result either way)");
   v("max_camera_rate_hz", c.max_camera_rate_hz,
     "use at most this many images per second, e.g. 10 for a learned front-end on a CPU (0: every image)");
 }
