@@ -1,6 +1,7 @@
 hylivo_library(features
   SOURCES
     dnn_model.cpp
+    dnn_permute.cpp
     image_input.cpp
     keypoint_ops.cpp
     matcher.cpp
@@ -19,6 +20,7 @@ hylivo_library(features
 
 hylivo_test(features
   SOURCES
+    tests/test_dnn_permute.cpp
     tests/test_mnn.cpp
     tests/test_models.cpp
     tests/test_orb.cpp

@@ -9,6 +9,7 @@ namespace hylivo::features {
 DnnModel::DnnModel(const std::filesystem::path& onnx, int threads, std::vector<std::string> outputs)
     : output_names_(std::move(outputs)), path_(onnx) {
   if (threads > 0) cv::setNumThreads(threads);
+  register_fast_permute();
   try {
     net_ = cv::dnn::readNetFromONNX(onnx.string());
   } catch (const cv::Exception& e) {

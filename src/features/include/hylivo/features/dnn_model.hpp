@@ -24,6 +24,11 @@ class DnnModel {
   std::filesystem::path path_;
 };
 
+/// Replaces OpenCV DNN's Permute layer (ONNX Transpose), for every network
+/// loaded afterwards, by one that copies contiguous runs (the same output
+/// bits, several times faster). Idempotent; DnnModel calls it.
+void register_fast_permute();
+
 /// Checks that `blob` is a CV_32F 4-D blob [1, channels, rows, cols] (kBadData otherwise).
 void check_blob(const cv::Mat& blob, int channels, int rows, int cols, const char* what);
 
