@@ -74,29 +74,29 @@ class FastPermuteLayer final : public cv::dnn::Layer {
     }
     const int dims = in.dims;
     const std::vector<int> order = full_order(dims);
-    // Input strides in elements; per output axis: its length and input stride.
     std::array<std::size_t, kMaxDims> in_stride{};
     std::size_t s = 1;
     for (int i = dims - 1; i >= 0; --i) {
       in_stride[static_cast<std::size_t>(i)] = s;
       s *= static_cast<std::size_t>(in.size[i]);
     }
-    std::array<std::size_t, kMaxDims> len{};
-    std::array<std::size_t, kMaxDims> stride{};
+    // The output axes, in output order, with their input strides; runs that
+    // are contiguous in the input too are merged, length-1 axes dropped.
+    struct Axis {
+      std::size_t len, in_stride, out_stride;
+    };
+    std::array<Axis, kMaxDims> axes{};
     int n = 0;
     for (int i = 0; i < dims; ++i) {
       const auto a = static_cast<std::size_t>(order[static_cast<std::size_t>(i)]);
       const auto l = static_cast<std::size_t>(in.size[static_cast<int>(a)]);
       if (l == 1) continue;
-      // Merge with the previous output axis where the input is contiguous across both.
-      if (n > 0 && stride[static_cast<std::size_t>(n - 1)] == in_stride[a] * l) {
-        len[static_cast<std::size_t>(n - 1)] *= l;
-        stride[static_cast<std::size_t>(n - 1)] = in_stride[a];
+      if (n > 0 && axes[static_cast<std::size_t>(n - 1)].in_stride == in_stride[a] * l) {
+        axes[static_cast<std::size_t>(n - 1)].len *= l;
+        axes[static_cast<std::size_t>(n - 1)].in_stride = in_stride[a];
         continue;
       }
-      len[static_cast<std::size_t>(n)] = l;
-      stride[static_cast<std::size_t>(n)] = in_stride[a];
-      ++n;
+      axes[static_cast<std::size_t>(n++)] = Axis{l, in_stride[a], 0};
     }
     const auto* src = in.ptr<float>();  // 4-byte elements either way
     auto* dst = out.ptr<float>();
@@ -104,26 +104,44 @@ class FastPermuteLayer final : public cv::dnn::Layer {
       if (in.total() > 0) dst[0] = src[0];
       return;
     }
-    const std::size_t inner = len[static_cast<std::size_t>(n - 1)];
-    const std::size_t inner_stride = stride[static_cast<std::size_t>(n - 1)];
+    std::size_t o = 1;
+    for (int k = n - 1; k >= 0; --k) {
+      axes[static_cast<std::size_t>(k)].out_stride = o;
+      o *= axes[static_cast<std::size_t>(k)].len;
+    }
+    // Innermost loop: the output's last axis (contiguous writes), unless it is
+    // short and the input's contiguous axis is longer (e.g. moving 3 channels
+    // last): then contiguous reads. Any loop order addresses the same elements.
+    for (int k = 0; k + 1 < n; ++k) {
+      const Axis& a = axes[static_cast<std::size_t>(k)];
+      if (a.in_stride == 1 && a.len > axes[static_cast<std::size_t>(n - 1)].len &&
+          axes[static_cast<std::size_t>(n - 1)].len < 16) {
+        std::swap(axes[static_cast<std::size_t>(k)], axes[static_cast<std::size_t>(n - 1)]);
+        break;
+      }
+    }
+    const Axis inner = axes[static_cast<std::size_t>(n - 1)];
     std::array<std::size_t, kMaxDims> index{};
     const std::size_t total = in.total();
-    std::size_t base = 0;
-    for (std::size_t done = 0; done < total; done += inner) {
-      const float* p = src + base;
-      if (inner_stride == 1) {
-        std::copy_n(p, inner, dst);
+    std::size_t from = 0;
+    std::size_t to = 0;
+    for (std::size_t done = 0; done < total; done += inner.len) {
+      const float* p = src + from;
+      float* q = dst + to;
+      if (inner.in_stride == 1 && inner.out_stride == 1) {
+        std::copy_n(p, inner.len, q);
       } else {
-        for (std::size_t j = 0; j < inner; ++j) dst[j] = p[j * inner_stride];
+        for (std::size_t j = 0; j < inner.len; ++j) q[j * inner.out_stride] = p[j * inner.in_stride];
       }
-      dst += inner;
-      // Odometer over the outer output axes.
+      // Odometer over the outer axes.
       for (int d = n - 2; d >= 0; --d) {
-        const auto u = static_cast<std::size_t>(d);
-        base += stride[u];
-        if (++index[u] < len[u]) break;
-        base -= stride[u] * len[u];
-        index[u] = 0;
+        const Axis& a = axes[static_cast<std::size_t>(d)];
+        from += a.in_stride;
+        to += a.out_stride;
+        if (++index[static_cast<std::size_t>(d)] < a.len) break;
+        from -= a.in_stride * a.len;
+        to -= a.out_stride * a.len;
+        index[static_cast<std::size_t>(d)] = 0;
       }
     }
   }

@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <opencv2/core.hpp>
+
 #include <hylivo/common/error.hpp>
 #include <hylivo/lio/testing/alignment.hpp>
 #include <hylivo/lio/testing/synthetic_world.hpp>
@@ -142,12 +144,14 @@ TEST(Odometry, EmptyScansAndImuGapsKeepPredicting) {
 struct FeedWithImages : Feed {
   double rate_hz;
   TimeNs next = 0;
+  TimeNs gap_from = 0;  ///< no images in [gap_from, gap_to)
+  TimeNs gap_to = 0;
   cv::Mat gray = cv::Mat(480, 640, CV_8UC1, cv::Scalar(128));
   FeedWithImages(Odometry& o, double rate) : Feed(o), rate_hz(rate) {}
   void imu(const ImuSample& s) override {
     Feed::imu(s);
     while (next <= s.stamp) {
-      if (next > 0) odom.push(ImageFrame{next, gray});
+      if (next > 0 && !(next >= gap_from && next < gap_to)) odom.push(ImageFrame{next, gray});
       next += static_cast<TimeNs>(1e9 / rate_hz);
     }
   }
@@ -176,6 +180,45 @@ TEST(Odometry, MaxCameraRateThinsTheImages) {
       EXPECT_LE(camera_steps, 31) << "at most 10 images per second";
     }
   }
+}
+
+// With extraction ahead (run.overlap_extraction) an image's step waits for the
+// next image; the steps, their kinds and the poses stay those of the plain
+// schedule, through a 1 s camera gap (LiDAR-only steps) and at the end.
+TEST(Odometry, ExtractionAheadKeepsTheStepsThroughACameraGap) {
+  std::vector<Collect> outs(2);
+  for (int ahead = 0; ahead < 2; ++ahead) {
+    lio::testing::WorldOptions wo = noisy_world();
+    lio::testing::SyntheticWorld world(wo);
+    Config c = lio_config(wo);
+    c.frontend = Frontend::kOrbHd;
+    c.sensors.topics.camera = "/camera";
+    c.run.overlap_extraction = ahead == 1;
+    Odometry odom(c, outs[static_cast<std::size_t>(ahead)]);
+    FeedWithImages feed(odom, 20.0);
+    cv::RNG rng(5);
+    rng.fill(feed.gray, cv::RNG::UNIFORM, 0, 255);  // texture: ORB finds keypoints
+    feed.gap_from = 1'500'000'000;
+    feed.gap_to = 2'500'000'000;
+    lio::testing::play(world, 3.0, feed);
+    odom.finish();
+  }
+  const Collect& plain = outs[0];
+  const Collect& ahead = outs[1];
+  ASSERT_EQ(plain.frames.size(), ahead.frames.size());
+  int camera = 0;
+  int lidar_in_gap = 0;
+  for (std::size_t k = 0; k < plain.frames.size(); ++k) {
+    ASSERT_EQ(plain.frames[k].stamp, ahead.frames[k].stamp) << "step " << k;
+    ASSERT_EQ(plain.frames[k].kind, ahead.frames[k].kind) << "step " << k;
+    ASSERT_EQ(plain.poses[k].p_world_body, ahead.poses[k].p_world_body) << "step " << k;
+    camera += plain.frames[k].kind == StepKind::kCamera ? 1 : 0;
+    const bool in_gap = plain.frames[k].stamp > 1'600'000'000 && plain.frames[k].stamp < 2'400'000'000;
+    lidar_in_gap += in_gap && plain.frames[k].kind == StepKind::kLidar ? 1 : 0;
+  }
+  EXPECT_GT(camera, 20);
+  EXPECT_GE(lidar_in_gap, 3) << "the LiDAR keeps stepping while no image comes";
+  EXPECT_EQ(plain.frames.back().stamp, ahead.frames.back().stamp);
 }
 
 TEST(Odometry, UnbuiltFrontendIsAClearConfigError) {
