@@ -99,9 +99,19 @@ TEST(HybridUpdater, KeepsAnAccuratePriorAccurate) {
   EXPECT_EQ(steps.front().stats.get(Column::kInitialMatches), 0.0);  // nothing to match on the first frame
 }
 
+/// The drift and persistence tests below create up to 400 map points per frame (the default was 400 until
+/// the benchmark showed 100 better in the cave, hybrid README). On this plane, at 1-2 cm of drift per
+/// frame, 100 corrects slightly less (2.3 mm instead of < 2 mm at frames 18-19; with the reprojection
+/// update 8.4 mm instead of < 7 mm), and creation, not reuse, then limits how long the short-lived
+/// variant's points live (6 against 4 frames): these tests are about the mechanisms, not that setting.
+HybridConfig abundant(HybridConfig c = HybridConfig{}) {
+  c.max_map_points = 400;
+  return c;
+}
+
 TEST(HybridUpdater, CorrectsDriftAlongAnUnobservedAxis) {
   testing::PlaneScene scene;
-  auto updater = make(scene);
+  auto updater = make(scene, abundant());
   const int frames = 20;
   const double drift = 0.02;  // 2 cm per frame: 38 cm after 20 frames without the camera
   const auto steps = run(*updater, scene, frames, drift);
@@ -119,8 +129,8 @@ TEST(HybridUpdater, ReprojectionUpdateCorrectsDriftAlongAnUnobservedAxis) {
   HybridConfig with;
   with.reprojection_sigma_px = 5.0;
   testing::PlaneScene scene_a, scene_b;
-  auto geometric = make(scene_a, with);
-  auto patches = make(scene_b);
+  auto geometric = make(scene_a, abundant(with));
+  auto patches = make(scene_b, abundant());
   const double drift = 0.02;
   const auto a = run(*geometric, scene_a, 20, drift);
   const auto b = run(*patches, scene_b, 20, drift);
@@ -156,8 +166,8 @@ TEST(HybridUpdater, MapPointsOutliveTheFrameToFrameTracks) {
   short_lived.reuse_map_points = false;
   short_lived.carry_without_lidar = false;
   testing::PlaneScene scene_a, scene_b;
-  auto persistent = make(scene_a);
-  auto fresh = make(scene_b, short_lived);
+  auto persistent = make(scene_a, abundant());
+  auto fresh = make(scene_b, abundant(short_lived));
   const auto a = run(*persistent, scene_a, 16, 0.01);
   const auto b = run(*fresh, scene_b, 16, 0.01);
   const double age_a = median_age_frames(*persistent), age_b = median_age_frames(*fresh);

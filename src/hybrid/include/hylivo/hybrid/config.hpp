@@ -18,7 +18,7 @@ struct HybridConfig {
   int min_inliers = 8;                  ///< fewer inliers: skip the photometric update this frame
   double min_inlier_ratio = 0.3;        ///< ... or fewer than this fraction of the correspondences
   int lidar_window_px = 3;              ///< window for the keypoint-LiDAR association
-  int max_map_points = 400;             ///< new map points created per frame at most
+  int max_map_points = 100;             ///< new map points created per frame at most
   double max_update_sigma = 5.0;        ///< revert a camera update that moves the pose beyond this (prior σ)
   bool check_reprojection = true;       ///< revert an update that worsens the inliers' reprojection
   bool fallback_to_sd = false;          ///< too few inliers: update on the sparse-direct candidates instead
