@@ -1,10 +1,11 @@
-# The LiDAR-degenerate scenarios over three seeds: one seed of the cave or the
+# The LiDAR-degenerate scenarios over five seeds: one seed of the cave or the
 # valley says little (a small change moves LIO-only on the cave from 0.24 to
-# 0.74 m), so compare configurations on the median and range of the seeds
+# 0.74 m), and three can mislead (a change better on seeds 1-3 was worse on 4
+# and 5), so compare configurations on the median and range of the seeds
 # table (report/seeds.md). xfeat_lg (≈ 0.2x real time here) is left out to keep
-# the plan near 40 minutes on 2 cores.
+# the plan near an hour on 2 cores (simulation included).
 name: seeds
 configurations: [lio, sd, orb_hd, xfeat_mnn]
 sequences:
-  - {name: cave, scenario: cave, seeds: [1, 2, 3]}
-  - {name: valley, scenario: valley, seeds: [1, 2, 3]}
+  - {name: cave, scenario: cave, seeds: [1, 2, 3, 4, 5]}
+  - {name: valley, scenario: valley, seeds: [1, 2, 3, 4, 5]}
