@@ -49,6 +49,19 @@ inline void fold(float v, std::int32_t j, float& best, std::int32_t& arg) {
   }
 }
 
+/// The per-lane row maxima of one row (16 lanes, index -1: none) folded into the stripe's row maximum.
+inline void merge_row_lanes(const float* v, const std::int32_t* j, int i, const StripeOut& o) {
+  float best = kNegInf;
+  std::int32_t arg = -1;
+  for (int l = 0; l < kPanel; ++l) {
+    if (j[l] >= 0) fold(v[l], j[l], best, arg);
+  }
+  if (arg >= 0 && best > o.row_best[i]) {
+    o.row_best[i] = best;
+    o.row_arg[i] = arg;
+  }
+}
+
 void rows_portable(const Problem& p, int i0, int i_end, int chunk0, int chunk1, const StripeOut& o) {
   const float* rows[kRows];
   for (int r = 0; r < kRows; ++r) rows[r] = p.a + static_cast<std::size_t>(std::min(i0 + r, p.na - 1)) * static_cast<std::size_t>(p.d);
@@ -142,15 +155,7 @@ __attribute__((target("avx2,fma"))) void rows_avx2(const Problem& p, int i0, int
     _mm256_store_ps(v + 8, row_v[r][1]);
     _mm256_store_si256(reinterpret_cast<__m256i*>(j), row_i[r][0]);
     _mm256_store_si256(reinterpret_cast<__m256i*>(j + 8), row_i[r][1]);
-    float best = kNegInf;
-    std::int32_t arg = -1;
-    for (int l = 0; l < kPanel; ++l) {
-      if (j[l] >= 0) fold(v[l], j[l], best, arg);
-    }
-    if (arg >= 0 && best > o.row_best[i0 + r]) {
-      o.row_best[i0 + r] = best;
-      o.row_arg[i0 + r] = arg;
-    }
+    merge_row_lanes(v, j, i0 + r, o);
   }
 }
 
@@ -233,15 +238,7 @@ __attribute__((target("avx512f"))) void rows_avx512(const Problem& p, int i0, in
     alignas(64) std::int32_t j[kPanel];
     _mm512_store_ps(v, row_v[r]);
     _mm512_store_si512(j, row_i[r]);
-    float best = kNegInf;
-    std::int32_t arg = -1;
-    for (int l = 0; l < kPanel; ++l) {
-      if (j[l] >= 0) fold(v[l], j[l], best, arg);
-    }
-    if (arg >= 0 && best > o.row_best[i0 + r]) {
-      o.row_best[i0 + r] = best;
-      o.row_arg[i0 + r] = arg;
-    }
+    merge_row_lanes(v, j, i0 + r, o);
   }
 }
 
