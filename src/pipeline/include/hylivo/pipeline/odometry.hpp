@@ -24,6 +24,10 @@ class Odometry {
 
   /// Feeds one message (in time order). Throws hylivo::Error(kBadData) for time
   /// going backwards beyond tolerance, kDiverged when the filter diverged.
+  /// An image's pixels are shared, not copied: they are read later, and by the
+  /// feature-extraction thread (run.overlap_extraction), so the caller must not
+  /// write into a pushed image's buffer (give each image its own, as
+  /// io::SensorStream does).
   void push(const io::SensorMessage& message);
   /// Processes whatever is still buffered at the end of the input.
   void finish();
