@@ -238,7 +238,8 @@ const std::vector<std::string>& stage_columns() {
   static const std::vector<std::string> names = {
       "retrieveFromVisualSparseMap", "computeJacobianAndUpdateEKF", "generateVisualMapPoints",
       "updateVisualMapPoints",       "updateReferencePatch",        "feature_extraction_ms",
-      "matching_ms",                 "geometric_validation_ms",     "vio_total_ms",
+      "feature_wait_ms",             "matching_ms",                 "geometric_validation_ms",
+      "vio_total_ms",
       "lio_propagate_ms",            "lio_undistort_ms",            "lio_downsample_ms",
       "lio_update_ms",               "lio_map_update_ms",           "lio_total_ms",
       "step_total_ms"};

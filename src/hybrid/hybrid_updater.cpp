@@ -98,6 +98,9 @@ void HybridUpdater::extract_current(const ImageFrame& image, FrameStats& stats) 
   current_.reset_associations();
   current_anchor_.assign(current_.features.keypoints.size(), Eigen::Vector3d::Zero());
   stats.set(Column::kFeatureExtractionMs, extraction_ms_);
+  // How long the step waited for its features: ≈ 0 when the extraction ahead kept up, the whole extraction
+  // when it ran here (not queued), in between when the extraction thread is the bottleneck.
+  stats.set(Column::kFeatureWaitMs, extraction_wait_ms_);
   stats.set(Column::kFeatureNum, static_cast<double>(current_.features.keypoints.size()));
 }
 

@@ -91,7 +91,8 @@ TEST(HybridUpdater, KeepsAnAccuratePriorAccurate) {
   EXPECT_GT(f.get(Column::kInitialMatches), 50.0);
   EXPECT_GT(f.get(Column::kInlierMatches), 0.8 * f.get(Column::kInitialMatches));
   EXPECT_GT(f.get(Column::kSparseMapSize), 20.0);
-  for (const Column c : {Column::kFeatureExtractionMs, Column::kMatchingMs, Column::kGeometricValidationMs,
+  for (const Column c : {Column::kFeatureExtractionMs, Column::kFeatureWaitMs, Column::kMatchingMs,
+                         Column::kGeometricValidationMs,
                          Column::kRetrieveMs, Column::kJacobianUpdateMs, Column::kGenerateMs,
                          Column::kUpdateMapPointsMs, Column::kUpdateRefPatchMs, Column::kVioTotalMs}) {
     EXPECT_TRUE(f.has(c)) << kColumnNames[static_cast<std::size_t>(c)];

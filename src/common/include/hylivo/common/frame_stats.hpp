@@ -56,6 +56,7 @@ namespace hylivo {
   X(kInitialMatches,         "initial_matches")                                          \
   X(kInlierMatches,          "inlier_matches")                                           \
   X(kFeatureExtractionMs,    "feature_extraction_ms")                                    \
+  X(kFeatureWaitMs,          "feature_wait_ms")                                          \
   X(kMatchingMs,             "matching_ms")                                              \
   X(kGeometricValidationMs,  "geometric_validation_ms")                                  \
   X(kHybridOutcome,          "hybrid_outcome")
