@@ -2,8 +2,9 @@
 // The feature front-end of the hybrid module: one extractor and one matcher
 // (chosen by name from the features registry), run on the configured input
 // size (640x480 by default, the paper's) with the keypoints scaled back to
-// the camera image. extract() only reads the image, so the pipeline may run
-// it concurrently with the LiDAR update of the same frame.
+// the camera image. extract() only reads the image, so FeaturePrefetcher runs
+// it on its own thread ahead of the camera update (prefetch.hpp); match() may
+// run meanwhile, extract() not.
 #include <memory>
 #include <span>
 
