@@ -1,12 +1,17 @@
 // hylivo eval: APE (and optionally RPE) of an estimated trajectory against ground truth.
+#include <cmath>
 #include <cstdio>
+#include <unordered_map>
+#include <vector>
 #include <fstream>
 #include <string>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include <hylivo/bench/csv_table.hpp>
 #include <hylivo/common/error.hpp>
+#include <hylivo/eval/exposure.hpp>
 #include <hylivo/eval/json.hpp>
 #include <hylivo/eval/metrics.hpp>
 #include <hylivo/io/trajectory_io.hpp>
@@ -17,7 +22,7 @@ namespace hylivo::cli {
 namespace {
 
 struct EvalArgs {
-  std::string gt, est, gt_format = "tum", align = "se3", json, rpe_unit = "m", errors;
+  std::string gt, est, gt_format = "tum", align = "se3", json, rpe_unit = "m", errors, exposure, frames;
   double max_dt = 0.01;
   double rpe_delta = 0.0;
 };
@@ -36,7 +41,61 @@ void print_stats(const char* title, const char* unit, const eval::ErrorStats& s)
              s.median, s.std, s.min, s.max, s.n);
 }
 
+// The run's inverse-exposure estimate (frames.csv inv_exposure) against the
+// simulator's exposure · gain · light per image (exposure.csv).
+nlohmann::json exposure_check(const std::string& exposure_csv, const std::string& frames_csv) {
+  const auto truth = bench::CsvTable::read(exposure_csv);
+  const auto frames = bench::CsvTable::read(frames_csv);
+  if (truth.rows() == 0 || !truth.has("stamp_ns") || !truth.has("exposure_s") || !truth.has("gain")) {
+    fail(ErrorCode::kBadData, "--exposure '{}': no rows with stamp_ns, exposure_s, gain (a simulator's exposure.csv)",
+         exposure_csv);
+  }
+  if (frames.rows() == 0 || !frames.has("stamp") || !frames.has("inv_exposure")) {
+    fail(ErrorCode::kBadData, "--frames '{}': no rows with stamp and inv_exposure (a run folder's frames.csv)",
+         frames_csv);
+  }
+  const auto ns = truth.numeric("stamp_ns"), e = truth.numeric("exposure_s"), g = truth.numeric("gain");
+  const bool has_light = truth.has("light");
+  const auto light = truth.numeric("light");
+  std::unordered_map<long long, double> b_at;  // ms → brightness factor (images are ≥ 1 ms apart)
+  for (std::size_t i = 0; i < ns.size(); ++i) {
+    b_at[std::llround(ns[i] * 1e-6)] = e[i] * g[i] * (has_light ? light[i] : 1.0);
+  }
+  const auto stamp = frames.numeric("stamp"), inv = frames.numeric("inv_exposure");
+  std::vector<double> t, tau, b;
+  for (std::size_t i = 0; i < stamp.size(); ++i) {
+    if (!std::isfinite(inv[i])) continue;  // not a camera step
+    const auto it = b_at.find(std::llround(stamp[i] * 1e3));
+    if (it == b_at.end()) continue;
+    if (!t.empty() && !(stamp[i] > t.back())) continue;  // a LiDAR step at the image's stamp
+    t.push_back(stamp[i]);
+    tau.push_back(inv[i]);
+    b.push_back(it->second);
+  }
+  if (t.size() < 3) {
+    fail(ErrorCode::kBadData, "--exposure/--frames: only {} images in both; are they of the same sequence?",
+         t.size());
+  }
+  const eval::ExposureTracking x = eval::exposure_tracking(t, tau, b, 1.0);
+  fmt::print("Inverse exposure vs 1/(exposure*gain{}) over {} images{}\n", has_light ? "*light" : "", x.n,
+             has_light ? "" : " (exposure.csv has no light column: light changes count as errors)");
+  fmt::print("{:<22} {:>10} {:>10}\n", "", "corr", "slope");
+  fmt::print("{:<22} {:>10.3f} {:>10.3f}\n", "levels (log)", x.corr_levels, x.slope_levels);
+  fmt::print("{:<22} {:>10.3f} {:>10.3f}\n", "changes over 1 s", x.corr_changes, x.slope_changes);
+  const auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+  return {{"images", x.n},
+          {"corr_levels", num(x.corr_levels)},
+          {"slope_levels", num(x.slope_levels)},
+          {"corr_changes_1s", num(x.corr_changes)},
+          {"slope_changes_1s", num(x.slope_changes)},
+          {"sd_log_brightness", x.sd_log_b},
+          {"light_column", has_light}};
+}
+
 void run_eval(const EvalArgs& a) {
+  if (a.exposure.empty() != a.frames.empty()) {
+    fail(ErrorCode::kUsage, "--exposure and --frames go together (SEQ/exposure.csv and RUN/frames.csv)");
+  }
   const auto ref = io::read_trajectory(a.gt, parse_format(a.gt_format));
   const auto est = io::read_trajectory(a.est, io::TrajectoryFormat::kTum);
   eval::ApeOptions ape_options;
@@ -71,6 +130,9 @@ void run_eval(const EvalArgs& a) {
                 {"translation_m", eval::to_json(rpe.translation)},
                 {"rotation_deg", eval::to_json(rpe.rotation_deg)}};
   }
+  if (!a.exposure.empty()) {
+    j["exposure"] = exposure_check(a.exposure, a.frames);
+  }
   if (!a.json.empty()) {
     std::ofstream out(a.json);
     out << j.dump(2) << '\n';
@@ -91,6 +153,10 @@ void setup_eval(CLI::App& sub) {
   sub.add_option("--json", args->json, "also write the results as JSON to FILE");
   sub.add_option("--rpe-delta", args->rpe_delta, "also compute RPE over this delta (0: off)");
   sub.add_option("--rpe-unit", args->rpe_unit, "m or frames")->capture_default_str();
+  sub.add_option("--exposure", args->exposure,
+                 "a simulated sequence's exposure.csv: also compare the run's inverse exposure (needs --frames) with "
+                 "1/(exposure*gain*light): correlation and slope of the logs, and of their changes over 1 s");
+  sub.add_option("--frames", args->frames, "the run's frames.csv (with --exposure)");
   sub.callback([args] { run_eval(*args); });
 }
 

@@ -1,9 +1,9 @@
 hylivo_library(eval
-  SOURCES stats.cpp alignment.cpp association.cpp metrics.cpp json.cpp resource_sampler.cpp nvml.cpp
+  SOURCES stats.cpp alignment.cpp association.cpp metrics.cpp json.cpp resource_sampler.cpp nvml.cpp exposure.cpp
   PUBLIC_DEPS hylivo::common hylivo::io nlohmann_json::nlohmann_json Threads::Threads
   PRIVATE_DEPS fmt::fmt ${CMAKE_DL_LIBS})
 
-hylivo_test(eval SOURCES tests/test_metrics.cpp tests/test_umeyama.cpp tests/test_resource_sampler.cpp
+hylivo_test(eval SOURCES tests/test_metrics.cpp tests/test_umeyama.cpp tests/test_resource_sampler.cpp tests/test_exposure.cpp
   DEPS hylivo::eval TIMEOUT 60)
 
 # CLI smoke tests on hand-computed data (tests/data/README.md).
@@ -17,6 +17,11 @@ if(HYLIVO_BUILD_TESTS)
   add_test(NAME eval.cli_missing_file COMMAND hylivo eval --gt ${eval_data}/no_such.tum --est ${eval_data}/ape_est.tum)
   add_test(NAME eval.cli_bad_alignment
     COMMAND hylivo eval --gt ${eval_data}/ape_gt.tum --est ${eval_data}/ape_est.tum --align se4)
+  add_test(NAME eval.cli_exposure_follows
+    COMMAND hylivo eval --gt ${eval_data}/ape_gt.tum --est ${eval_data}/ape_est.tum
+            --exposure ${eval_data}/exposure_sim.csv --frames ${eval_data}/exposure_frames.csv)
+  set_tests_properties(eval.cli_exposure_follows PROPERTIES
+    PASS_REGULAR_EXPRESSION "over 60 images.*levels \\(log\\) +1\\.000 +1\\.000.*changes over 1 s +1\\.000 +1\\.000")
   set_tests_properties(eval.cli_missing_file PROPERTIES PASS_REGULAR_EXPRESSION "hylivo eval: error: .*not found")
   set_tests_properties(eval.cli_bad_alignment PROPERTIES PASS_REGULAR_EXPRESSION "unknown alignment 'se4'")
 endif()

@@ -62,6 +62,10 @@ double Illumination::global_factor(double t) const {
   return f;
 }
 
+double Illumination::uniform_factor(double t) const {
+  return global_factor(t) * (config_.headlamp > 0.0 ? 1.0 : environment_factor(t));
+}
+
 LightState Illumination::at(double t, const Eigen::Isometry3d& T_world_cam) const {
   const double env = environment_factor(t);
   const double all = global_factor(t);

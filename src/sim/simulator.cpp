@@ -86,7 +86,7 @@ class SequenceWriter {
         exposure_csv_(open_out(dir / "exposure.csv")) {
     degeneracy_ << "stamp_ns,points,pos_eig_min,pos_eig_mid,pos_eig_max,rot_eig_min,rot_eig_mid,rot_eig_max,"
                    "pos_ratio,weak_x,weak_y,weak_z\n";
-    exposure_csv_ << "stamp_ns,exposure_s,gain,mean_signal,saturated,subexposures\n";
+    exposure_csv_ << "stamp_ns,exposure_s,gain,mean_signal,saturated,subexposures,light\n";
     exposure_.exposure_s = cfg_.camera.exposure_s;
     exposure_.gain = cfg_.camera.gain;
   }
@@ -157,8 +157,9 @@ class SequenceWriter {
     } else {
       bag_.write_image(cfg_.topics.camera, stamp, img.image, "camera");
     }
-    exposure_csv_ << fmt::format("{},{:.9f},{:.6f},{:.6f},{:.6f},{}\n", stamp, exposure_.exposure_s, exposure_.gain,
-                                 img.mean_signal, img.saturated, img.subexposures);
+    exposure_csv_ << fmt::format("{},{:.9f},{:.6f},{:.6f},{:.6f},{},{:.6f}\n", stamp, exposure_.exposure_s,
+                                 exposure_.gain, img.mean_signal, img.saturated, img.subexposures,
+                                 world_.illumination().uniform_factor(t_mid));
     exposure_ = cam.next_exposure(exposure_, img);
     ++sum.image_messages;
     sum.camera_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -215,6 +216,8 @@ pipeline::Config run_config(const Scenario& s) {
   cam.distortion = c.camera.distortion;
   cam.T_cam_lidar = c.camera.T_cam_lidar;
   cam.initial_exposure_s = c.camera.exposure_s;
+  // The simulator's vignetting is 1 − v·r² on the same r: calibration, as the intrinsics are.
+  if (c.camera.vignetting != 0.0) cam.vignetting = {-c.camera.vignetting};
   r.lio.voxel_size_m = s.hints.voxel_size_m;
   r.lio.local_map = s.hints.local_map;
   r.lio.blind_m = s.hints.blind_m;

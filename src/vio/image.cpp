@@ -21,6 +21,53 @@ void ImagePyramid::build(const cv::Mat& gray, int levels) {
   count_ = levels;
 }
 
+Vignetting::Vignetting(const std::vector<double>& k, int width, int height, double cx, double cy)
+    : width_(width), height_(height) {
+  if (k.empty()) return;
+  if (k.size() > 3) {
+    fail(ErrorCode::kConfig, "sensors.camera.vignetting: takes at most 3 values (k1 k2 k3), got {}", k.size());
+  }
+  const double norm = cx * cx + cy * cy;
+  if (!(norm > 0.0) || width < 1 || height < 1) {
+    fail(ErrorCode::kConfig, "sensors.camera.vignetting: needs a principal point inside the image");
+  }
+  gain_.resize(static_cast<std::size_t>(width) * static_cast<std::size_t>(height));
+  for (int y = 0; y < height; ++y) {
+    for (int x = 0; x < width; ++x) {
+      const double r2 = ((x - cx) * (x - cx) + (y - cy) * (y - cy)) / norm;
+      double v = 1.0, rp = 1.0;
+      for (double ki : k) {
+        rp *= r2;
+        v += ki * rp;
+      }
+      if (!(v > 0.0 && v <= 1.5)) {
+        fail(ErrorCode::kConfig,
+             "sensors.camera.vignetting: V = {:.3f} at pixel ({}, {}), outside (0, 1.5]; check the coefficients "
+             "(k1 k2 k3 of V = 1 + k1 r^2 + k2 r^4 + k3 r^6, r = 1 at pixel (0, 0))",
+             v, x, y);
+      }
+      gain_[static_cast<std::size_t>(y) * static_cast<std::size_t>(width) + static_cast<std::size_t>(x)] =
+          static_cast<std::uint16_t>(std::lround(4096.0 / v));
+    }
+  }
+}
+
+void Vignetting::apply(const cv::Mat& in, cv::Mat& out) const {
+  if (in.type() != CV_8UC1 || in.cols != width_ || in.rows != height_) {
+    fail(ErrorCode::kBadData, "vignetting: expected an 8-bit mono {}x{} image", width_, height_);
+  }
+  out.create(height_, width_, CV_8UC1);
+  for (int y = 0; y < height_; ++y) {
+    const std::uint8_t* src = in.ptr<std::uint8_t>(y);
+    std::uint8_t* dst = out.ptr<std::uint8_t>(y);
+    const std::uint16_t* g = gain_.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(width_);
+    for (int x = 0; x < width_; ++x) {
+      const std::uint32_t v = (static_cast<std::uint32_t>(src[x]) * g[x] + 2048U) >> 12U;
+      dst[x] = static_cast<std::uint8_t>(v > 255U ? 255U : v);
+    }
+  }
+}
+
 float shi_tomasi_score(const cv::Mat& img, int u, int v) {
   constexpr int kHalf = kPatchSize / 2;
   if (u - kHalf - 1 < 0 || v - kHalf - 1 < 0 || u + kHalf + 1 >= img.cols || v + kHalf + 1 >= img.rows) {

@@ -70,6 +70,7 @@ SparseDirectUpdater::SparseDirectUpdater(const SensorConfig& sensors, const VioC
   brightness_ = patch_brightness(config_.patch_brightness);
   raw_width_ = sensors.camera.width;
   raw_height_ = sensors.camera.height;
+  vignetting_ = Vignetting(sensors.camera.vignetting, camera_.width(), camera_.height(), camera_.cx(), camera_.cy());
 }
 
 void SparseDirectUpdater::update(const ImageFrame& image, const lio::LidarFrameContext& lidar, lio::State& state,
@@ -130,6 +131,10 @@ void SparseDirectUpdater::begin_frame(const ImageFrame& image) {
     }
     cv::resize(*gray, scaled_, cv::Size(camera_.width(), camera_.height()), 0.0, 0.0, cv::INTER_AREA);
     gray = &scaled_;
+  }
+  if (vignetting_.enabled()) {
+    vignetting_.apply(*gray, flat_);
+    gray = &flat_;
   }
   pyramid_.build(*gray, config_.pyramid_levels);
   stamp_ = image.stamp;

@@ -1,6 +1,9 @@
 // The whole sparse-direct update on rendered images of a textured room with
 // known poses: it must recover a perturbed pose and follow an exposure change.
+#include <cmath>
+
 #include <gtest/gtest.h>
+#include <opencv2/core.hpp>
 
 #include <hylivo/common/error.hpp>
 #include <hylivo/lio/manifold.hpp>
@@ -213,6 +216,75 @@ TEST_F(SparseDirectScene, NewMapPointsFollowTheCameraCorrection) {
       EXPECT_GT(mean, 0.6 * offset.norm()) << n << " new points";
     }
   }
+}
+
+// Vignetting (the simulator's 1 − 0.35 r²): a patch seen first near the centre and later near the
+// corner looks 30 % darker, which the global τ absorbs unless the calibration divides it out.
+TEST_F(SparseDirectScene, VignettingCalibrationKeepsTheInverseExposure) {
+  const auto vignetted = [&](const Frame& f) {
+    Frame out = f;
+    const double norm = camera.cx() * camera.cx() + camera.cy() * camera.cy();
+    for (int y = 0; y < out.image.image.rows; ++y) {
+      auto* row = out.image.image.ptr<std::uint8_t>(y);
+      for (int x = 0; x < out.image.image.cols; ++x) {
+        const double r2 = ((x - camera.cx()) * (x - camera.cx()) + (y - camera.cy()) * (y - camera.cy())) / norm;
+        row[x] = static_cast<std::uint8_t>(std::lround(row[x] * (1.0 - 0.35 * r2)));
+      }
+    }
+    return out;
+  };
+  const auto run = [&](bool calibrated) {
+    SensorConfig s = sensors;
+    if (calibrated) s.camera.vignetting = {-0.35};
+    SparseDirectUpdater sd(s, VioConfig{});
+    FrameStats stats;
+    double worst = 0.0;
+    lio::State x = pose(0.0, 0.0, 0.0);
+    for (int k = 0; k < 8; ++k) {
+      // Turning left: the points of the first frames drift to the image's right edge.
+      const lio::State truth = pose(0.02 * k, 0.0, 0.05 * k);
+      lio::State prior = truth;
+      prior.P = x.P;
+      prior.inv_exposure = x.inv_exposure;
+      x = k == 0 ? truth : prior;
+      const Frame f = vignetted(render(truth, k * 100'000'000LL, 1.0));
+      sd.update(f.image, f.context(), x, stats);
+      worst = std::max(worst, std::abs(std::log(x.inv_exposure)));
+    }
+    return worst;
+  };
+  const double plain = run(false), calibrated = run(true);
+  EXPECT_LT(calibrated, 0.0015) << "uncalibrated " << plain;
+  EXPECT_GT(plain, 3.0 * calibrated);  // measured: 0.0041 against 0.0004
+}
+
+TEST(Vignetting, DividesTheFallOffOutAndRefusesBadCoefficients) {
+  const int w = 64, h = 48;
+  const double cx = 31.5, cy = 23.5;
+  const Vignetting v({-0.35}, w, h, cx, cy);
+  ASSERT_TRUE(v.enabled());
+  cv::Mat img(h, w, CV_8UC1), bright(h, w, CV_8UC1), out;
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      const double V = 1.0 - 0.35 * ((x - cx) * (x - cx) + (y - cy) * (y - cy)) / (cx * cx + cy * cy);
+      img.at<std::uint8_t>(y, x) = static_cast<std::uint8_t>(std::lround(120.0 * V));
+      bright.at<std::uint8_t>(y, x) = static_cast<std::uint8_t>(std::lround(250.0 * V));
+    }
+  }
+  v.apply(img, out);
+  double lo = 255.0, hi = 0.0;
+  cv::minMaxLoc(out, &lo, &hi);
+  EXPECT_GE(lo, 119.0);
+  EXPECT_LE(hi, 121.0);
+  bright.at<std::uint8_t>(0, 0) = 200;  // a surface brighter than 255 at the centre would read
+  v.apply(bright, out);
+  EXPECT_EQ(out.at<std::uint8_t>(0, 0), 255);  // 200 / 0.65 clips
+  EXPECT_NEAR(out.at<std::uint8_t>(24, 32), 250, 1);
+  EXPECT_NEAR(out.at<std::uint8_t>(47, 63), 250, 1);
+  EXPECT_FALSE(Vignetting({}, w, h, cx, cy).enabled());
+  EXPECT_THROW(Vignetting({-1.2}, w, h, cx, cy), Error);           // V < 0 in the corners
+  EXPECT_THROW(Vignetting({0.1, 0.1, 0.1, 0.1}, w, h, cx, cy), Error);  // four coefficients
+  EXPECT_THROW(v.apply(cv::Mat(10, 10, CV_8UC1, cv::Scalar(0)), out), Error);
 }
 
 TEST_F(SparseDirectScene, WrongImageSizeIsADataError) {

@@ -98,6 +98,9 @@ struct CameraCalibration {
   Eigen::Matrix4d T_cam_lidar = Eigen::Matrix4d::Identity();
   double time_offset_s = 0.0;      ///< added to image stamps
   double initial_exposure_s = 0.01;
+  /// Radial vignetting V = 1 + k1 r² + k2 r⁴ + k3 r⁶ (r = 1 at pixel (0, 0)), divided out
+  /// of the images before the photometric update; empty: none (FAST-LIVO2).
+  std::vector<double> vignetting;
 };
 template <class V>
 void fields(V& v, CameraCalibration& c) {
@@ -113,6 +116,9 @@ void fields(V& v, CameraCalibration& c) {
   v("T_cam_lidar", c.T_cam_lidar, "4x4 transform mapping LiDAR points into the camera frame");
   v("time_offset_s", c.time_offset_s, "added to image stamps");
   v("initial_exposure_s", c.initial_exposure_s, "initial exposure time (sets the inverse-exposure state)");
+  v("vignetting", c.vignetting,
+    "photometric calibration: brightness V = 1 + k1 r^2 + k2 r^4 + k3 r^6 relative to the principal point "
+    "(r: distance to it over its distance to pixel (0, 0)), divided out before the sparse-direct update; [] none");
 }
 
 struct SensorConfig {

@@ -38,6 +38,13 @@ class Illumination {
   [[nodiscard]] double environment_factor(double t) const;
   /// Global factor on all light (low-light section, over-bright bursts).
   [[nodiscard]] double global_factor(double t) const;
+  /// The factor on every light source at t: global_factor, times
+  /// environment_factor where no headlamp shines (the lamp ignores the
+  /// environment's ramp and switches). With exposure and gain it gives the
+  /// brightness change an estimator's global inverse exposure τ can model:
+  /// τ ∝ 1 / (exposure · gain · uniform_factor) for surfaces lit steadily
+  /// otherwise. Lights switched one by one and cloud shadows are local.
+  [[nodiscard]] double uniform_factor(double t) const;
   /// Lighting at time t with the camera (headlamp) at T_world_cam.
   [[nodiscard]] LightState at(double t, const Eigen::Isometry3d& T_world_cam) const;
   /// Irradiance at world point p with unit normal n (facing the viewer).

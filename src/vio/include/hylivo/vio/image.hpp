@@ -4,6 +4,7 @@
 // Shi-Tomasi corner score and normalised cross-correlation of patches.
 #include <array>
 #include <cstdint>
+#include <vector>
 
 #include <opencv2/core/mat.hpp>
 
@@ -27,6 +28,29 @@ class ImagePyramid {
  private:
   std::array<cv::Mat, kMaxLevels> levels_;
   int count_ = 0;
+};
+
+/// Photometric calibration of radial vignetting: the camera records a
+/// surface at pixel (u, v) V(ρ) = 1 + k1 ρ² + k2 ρ⁴ + k3 ρ⁶ times as bright
+/// as at the principal point, ρ² = ((u − cx)² + (v − cy)²) / (cx² + cy²)
+/// (ρ = 1 at pixel (0, 0)). apply() divides it out, so that a patch keeps its
+/// brightness wherever in the image it is seen (the sparse-direct residual
+/// assumes so; uncorrected, the inverse exposure drifts with where the
+/// patches sit). The centre keeps its values; the corners brighten, and
+/// clip at 255 where V · 255 is exceeded.
+class Vignetting {
+ public:
+  Vignetting() = default;
+  /// No coefficients: disabled. Throws (kConfig) on more than 3, or a V
+  /// that is not in (0, 1.5] somewhere in the image.
+  Vignetting(const std::vector<double>& k, int width, int height, double cx, double cy);
+  [[nodiscard]] bool enabled() const { return !gain_.empty(); }
+  /// out = in / V, in 8-bit mono of the size given at construction.
+  void apply(const cv::Mat& in, cv::Mat& out) const;
+
+ private:
+  int width_ = 0, height_ = 0;
+  std::vector<std::uint16_t> gain_;  ///< 1/V in Q12 fixed point (exact enough: 1/4096)
 };
 
 /// Bilinear intensity at (x, y); the caller guarantees 0 ≤ x < cols−1, 0 ≤ y < rows−1.
