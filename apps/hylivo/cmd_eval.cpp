@@ -1,17 +1,15 @@
 // hylivo eval: APE (and optionally RPE) of an estimated trajectory against ground truth.
 #include <cmath>
 #include <cstdio>
-#include <unordered_map>
-#include <vector>
+#include <filesystem>
 #include <fstream>
 #include <string>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
-#include <hylivo/bench/csv_table.hpp>
+#include <hylivo/bench/exposure_check.hpp>
 #include <hylivo/common/error.hpp>
-#include <hylivo/eval/exposure.hpp>
 #include <hylivo/eval/json.hpp>
 #include <hylivo/eval/metrics.hpp>
 #include <hylivo/io/trajectory_io.hpp>
@@ -44,41 +42,18 @@ void print_stats(const char* title, const char* unit, const eval::ErrorStats& s)
 // The run's inverse-exposure estimate (frames.csv inv_exposure) against the
 // simulator's exposure · gain · light per image (exposure.csv).
 nlohmann::json exposure_check(const std::string& exposure_csv, const std::string& frames_csv) {
-  const auto truth = bench::CsvTable::read(exposure_csv);
-  const auto frames = bench::CsvTable::read(frames_csv);
-  if (truth.rows() == 0 || !truth.has("stamp_ns") || !truth.has("exposure_s") || !truth.has("gain")) {
-    fail(ErrorCode::kBadData, "--exposure '{}': no rows with stamp_ns, exposure_s, gain (a simulator's exposure.csv)",
-         exposure_csv);
+  for (const auto& f : {exposure_csv, frames_csv}) {
+    if (!std::filesystem::is_regular_file(f)) fail(ErrorCode::kFileNotFound, "'{}' not found", f);
   }
-  if (frames.rows() == 0 || !frames.has("stamp") || !frames.has("inv_exposure")) {
-    fail(ErrorCode::kBadData, "--frames '{}': no rows with stamp and inv_exposure (a run folder's frames.csv)",
-         frames_csv);
+  bench::ExposureCheck c;
+  try {
+    c = bench::check_exposure(bench::CsvTable::read(exposure_csv), bench::CsvTable::read(frames_csv));
+  } catch (const Error& e) {
+    fail(e.code(), "--exposure '{}' / --frames '{}': {}", exposure_csv, frames_csv, e.what());
   }
-  const auto ns = truth.numeric("stamp_ns"), e = truth.numeric("exposure_s"), g = truth.numeric("gain");
-  const bool has_light = truth.has("light");
-  const auto light = truth.numeric("light");
-  std::unordered_map<long long, double> b_at;  // ms → brightness factor (images are ≥ 1 ms apart)
-  for (std::size_t i = 0; i < ns.size(); ++i) {
-    b_at[std::llround(ns[i] * 1e-6)] = e[i] * g[i] * (has_light ? light[i] : 1.0);
-  }
-  const auto stamp = frames.numeric("stamp"), inv = frames.numeric("inv_exposure");
-  std::vector<double> t, tau, b;
-  for (std::size_t i = 0; i < stamp.size(); ++i) {
-    if (!std::isfinite(inv[i])) continue;  // not a camera step
-    const auto it = b_at.find(std::llround(stamp[i] * 1e3));
-    if (it == b_at.end()) continue;
-    if (!t.empty() && !(stamp[i] > t.back())) continue;  // a LiDAR step at the image's stamp
-    t.push_back(stamp[i]);
-    tau.push_back(inv[i]);
-    b.push_back(it->second);
-  }
-  if (t.size() < 3) {
-    fail(ErrorCode::kBadData, "--exposure/--frames: only {} images in both; are they of the same sequence?",
-         t.size());
-  }
-  const eval::ExposureTracking x = eval::exposure_tracking(t, tau, b, 1.0);
-  fmt::print("Inverse exposure vs 1/(exposure*gain{}) over {} images{}\n", has_light ? "*light" : "", x.n,
-             has_light ? "" : " (exposure.csv has no light column: light changes count as errors)");
+  const eval::ExposureTracking& x = c.tracking;
+  fmt::print("Inverse exposure vs 1/(exposure*gain{}) over {} images{}\n", c.light_column ? "*light" : "", x.n,
+             c.light_column ? "" : " (exposure.csv has no light column: light changes count as errors)");
   fmt::print("{:<22} {:>10} {:>10}\n", "", "corr", "slope");
   fmt::print("{:<22} {:>10.3f} {:>10.3f}\n", "levels (log)", x.corr_levels, x.slope_levels);
   fmt::print("{:<22} {:>10.3f} {:>10.3f}\n", "changes over 1 s", x.corr_changes, x.slope_changes);
@@ -89,7 +64,7 @@ nlohmann::json exposure_check(const std::string& exposure_csv, const std::string
           {"corr_changes_1s", num(x.corr_changes)},
           {"slope_changes_1s", num(x.slope_changes)},
           {"sd_log_brightness", x.sd_log_b},
-          {"light_column", has_light}};
+          {"light_column", c.light_column}};
 }
 
 void run_eval(const EvalArgs& a) {

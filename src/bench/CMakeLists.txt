@@ -1,5 +1,5 @@
 hylivo_library(bench
-  SOURCES plan.cpp subprocess.cpp runner.cpp csv_table.cpp run_record.cpp report_tables.cpp plot_data.cpp
+  SOURCES plan.cpp subprocess.cpp runner.cpp csv_table.cpp run_record.cpp report_tables.cpp plot_data.cpp exposure_check.cpp
           report_page.cpp report.cpp benchmark.cpp
   PUBLIC_DEPS hylivo::eval hylivo::io nlohmann_json::nlohmann_json
   PRIVATE_DEPS hylivo::config fmt::fmt yaml-cpp)

@@ -187,6 +187,46 @@ void seeds(const std::vector<RunRecord>& runs, ReportTables& t) {
   t.json["seeds"] = rows;
 }
 
+// τ against the simulator's exposure · gain · light, where the sequence has exposure.csv.
+void exposure(const std::vector<RunRecord>& runs, ReportTables& t) {
+  if (std::none_of(runs.begin(), runs.end(), [](const RunRecord& r) { return r.exposure.has_value(); })) return;
+  t.exposure_markdown = markdown_header("Sequence", t.configurations, "---|");
+  t.exposure_csv = "sequence,configuration,images,corr_levels,slope_levels,corr_changes_1s,slope_changes_1s,"
+                   "sd_log_brightness,light_column\n";
+  nlohmann::json rows = nlohmann::json::array();
+  for (const auto& seq : t.sequences) {
+    std::string line = fmt::format("| {} |", seq);
+    bool any = false;
+    for (const auto& c : t.configurations) {
+      const RunRecord* r = find_run(runs, seq, c);
+      if (r == nullptr || !r->exposure) {
+        line += "  |";
+        continue;
+      }
+      any = true;
+      const eval::ExposureTracking& x = r->exposure->tracking;
+      line += fmt::format(" {} / {} |", num(x.corr_levels, 2), num(x.corr_changes, 2));
+      t.exposure_csv += fmt::format("{},{},{},{},{},{},{},{},{}\n", seq, c, x.n, num(x.corr_levels, 4),
+                                    num(x.slope_levels, 4), num(x.corr_changes, 4), num(x.slope_changes, 4),
+                                    num(x.sd_log_b, 4), r->exposure->light_column ? 1 : 0);
+      rows.push_back({{"sequence", seq},
+                      {"configuration", c},
+                      {"images", x.n},
+                      {"corr_levels", jnum(x.corr_levels)},
+                      {"slope_levels", jnum(x.slope_levels)},
+                      {"corr_changes_1s", jnum(x.corr_changes)},
+                      {"slope_changes_1s", jnum(x.slope_changes)},
+                      {"sd_log_brightness", x.sd_log_b}});
+    }
+    if (any) t.exposure_markdown += line + "\n";
+  }
+  t.exposure_markdown +=
+      "\nInverse exposure τ against the simulator's 1/(exposure · gain · light): correlation of the logs / of their "
+      "changes over 1 s (1: τ follows; empty where nothing changes). Cloud shadows and a headlamp light the scene "
+      "unevenly, which a global τ cannot follow.\n";
+  t.json["exposure"] = rows;
+}
+
 std::vector<double> pooled(const std::vector<RunRecord>& runs, const std::string& cfg, const std::string& column) {
   std::vector<double> all;
   for (const auto& r : runs) {
@@ -258,6 +298,7 @@ ReportTables make_tables(const std::vector<RunRecord>& runs) {
   t.json = {{"sequences", t.sequences}, {"configurations", t.configurations}};
   accuracy(runs, t);
   seeds(runs, t);
+  exposure(runs, t);
   stages(runs, t);
   resources(runs, t);
   return t;

@@ -73,6 +73,19 @@ fs::path groundtruth_of(const RunRecord& r, const nlohmann::json& bench) {
   return {};
 }
 
+// A simulated sequence keeps exposure.csv beside its ground truth.
+void check_exposure_of(RunRecord& r, const nlohmann::json& bench) {
+  const fs::path gt = groundtruth_of(r, bench);
+  if (gt.empty() || !r.frames.has("inv_exposure")) return;
+  const fs::path csv = gt.parent_path() / "exposure.csv";
+  if (!fs::is_regular_file(csv)) return;
+  try {
+    r.exposure = check_exposure(CsvTable::read(csv), r.frames);
+  } catch (const Error&) {
+    // A LiDAR-only run, or an exposure.csv of another sequence: nothing to compare.
+  }
+}
+
 void evaluate(RunRecord& r, const nlohmann::json& bench, const eval::ApeOptions& options) {
   const fs::path gt = groundtruth_of(r, bench);
   if (gt.empty()) {
@@ -108,6 +121,7 @@ RunRecord load_run(const fs::path& folder, const eval::ApeOptions& ape_options) 
   evaluate(r, bench, ape_options);
   r.frames = CsvTable::read(folder / "frames.csv");
   r.resources = CsvTable::read(folder / "resources.csv");
+  check_exposure_of(r, bench);
   return r;
 }
 

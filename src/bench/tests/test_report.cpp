@@ -48,6 +48,7 @@ void make_run(const fs::path& dir, const std::string& seq, const std::string& cf
       row.set(Column::kRetrieveMs, 1.0 + amp);
       row.set(Column::kJacobianUpdateMs, 3.0);
       row.set(Column::kSparseMapSize, 100 + i);
+      row.set(Column::kExposureInv, std::exp(0.2 * std::sin(0.4 * i)));
       if (cfg != "sd") {
         row.set(Column::kFeatureNum, 900);
         row.set(Column::kInitialMatches, 400);
@@ -58,6 +59,15 @@ void make_run(const fs::path& dir, const std::string& seq, const std::string& cf
     append_frame_stats_csv(frames, row);
   }
   std::ofstream(dir / "frames.csv") << frames;
+  if (seq == "steady") {  // a simulated sequence's exposure.csv: sd's τ follows 1/b, xfeat_mnn's the inverse
+    std::ofstream ex(dir / "exposure.csv");
+    ex << "stamp_ns,exposure_s,gain,mean_signal,saturated,subexposures,light\n";
+    for (int i = 1; i < 60; i += 2) {
+      const double tau = std::exp(0.2 * std::sin(0.4 * i));
+      ex << fmt::format("{},{:.9f},1,0.4,0,1,1\n", from_seconds(50.0 + 0.25 * i),
+                        cfg == "sd" ? 0.01 / tau : 0.01 * tau);
+    }
+  }
   std::ofstream res(dir / "resources.csv");
   res << "t_s,cpu_percent,rss_mb,gpu_util_percent,gpu_mem_mb\n";
   for (int i = 0; i < 30; ++i) res << 0.1 * i << ',' << 80 + i << ',' << 200 + i << ",,\n";
@@ -119,6 +129,11 @@ TEST_F(Report, TablesFromRunFolders) {
   EXPECT_DOUBLE_EQ(t.json["resources"]["sd"]["cpu_mean_percent"].get<double>(), 94.5);
   EXPECT_DOUBLE_EQ(t.json["resources"]["sd"]["realtime_factor_mean"].get<double>(), 1.5);
   EXPECT_TRUE(t.json["resources"]["sd"]["gpu_mem_peak_mb"].is_null());
+  // exposure.csv only beside steady's ground truth: one row, sd follows, xfeat_mnn runs against it.
+  EXPECT_NE(t.exposure_markdown.find("| steady | 1.00 / 1.00 |  | -1.00 / -1.00 |"), std::string::npos)
+      << t.exposure_markdown;
+  EXPECT_EQ(t.exposure_markdown.find("| cave |"), std::string::npos);
+  EXPECT_NE(t.exposure_csv.find("steady,sd,30,1.0000,1.0000"), std::string::npos) << t.exposure_csv;
   const auto data = plot_data(runs, t);
   ASSERT_TRUE(data["sweeps"].contains("dark"));
   EXPECT_EQ(data["sweeps"]["dark"]["configurations"]["sd"]["severity"].size(), 2U);

@@ -26,6 +26,7 @@ struct ReportTables {
   std::string stages_markdown, stages_csv;
   std::string resources_markdown, resources_csv;
   std::string seeds_markdown, seeds_csv;  ///< empty without multi-seed sequences
+  std::string exposure_markdown, exposure_csv;  ///< empty without simulated exposure.csv
   nlohmann::json json;
 };
 

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include <hylivo/bench/csv_table.hpp>
+#include <hylivo/bench/exposure_check.hpp>
 #include <hylivo/eval/metrics.hpp>
 
 namespace hylivo::bench {
@@ -28,6 +29,8 @@ struct RunRecord {
   std::string ape_error;  ///< why there is no APE for an ok run
   CsvTable frames;
   CsvTable resources;
+  /// τ against a simulated sequence's exposure.csv (beside the ground truth); none for real data.
+  std::optional<ExposureCheck> exposure;
   double realtime_factor = 0.0;  ///< NaN when unknown
   double wall_time_s = 0.0;      ///< NaN when unknown
 };
