@@ -178,11 +178,10 @@ bool SparseDirectUpdater::log_brightness_ratio(const PatchTarget& t, double& out
   return true;
 }
 
-bool SparseDirectUpdater::reset_exposure_on_jump(std::span<const PatchTarget> targets, double sigmas,
-                                                 lio::State& state) {
+bool SparseDirectUpdater::measure_exposure(std::span<const PatchTarget> targets, double& log_tau,
+                                           double& variance) {
   constexpr std::size_t kMinTargets = 20;
-  constexpr double kFloor = 0.02;  // relative: vignetting, light falling off across the view
-  if (!(sigmas > 0.0) || targets.size() < kMinTargets || !(state.inv_exposure > 0.0)) return false;
+  if (targets.size() < kMinTargets) return false;
   log_ratios_.clear();
   for (const PatchTarget& t : targets) {
     double r = 0.0;
@@ -192,19 +191,37 @@ bool SparseDirectUpdater::reset_exposure_on_jump(std::span<const PatchTarget> ta
   if (n < kMinTargets) return false;
   const auto mid = log_ratios_.begin() + static_cast<std::ptrdiff_t>(n / 2);
   std::nth_element(log_ratios_.begin(), mid, log_ratios_.end());
-  const double median = *mid;
-  for (double& r : log_ratios_) r = std::abs(r - median);
+  log_tau = *mid;
+  for (double& r : log_ratios_) r = std::abs(r - log_tau);
   std::nth_element(log_ratios_.begin(), mid, log_ratios_.end());
-  const double spread = 1.4826 * *mid;  // robust sigma of one patch (MAD)
-  const double median_var = 1.57 * spread * spread / static_cast<double>(n);  // of the median (≈ π/2 σ²/n)
-  const double predicted_var = state.P(lio::kExp, lio::kExp) / (state.inv_exposure * state.inv_exposure);
-  const double var = predicted_var + median_var + kFloor * kFloor;
-  const double d = median - std::log(state.inv_exposure);
-  if (d * d <= sigmas * sigmas * var) return false;
-  state.inv_exposure = std::exp(median);
+  const double spread = 1.4826 * *mid;                             // robust sigma of one patch (MAD)
+  variance = 1.57 * spread * spread / static_cast<double>(n);      // of the median (≈ π/2 σ²/n)
+  return true;
+}
+
+namespace {
+
+constexpr double kExposureFloor = 0.02;  // relative: vignetting, light falling off across the view
+
+void set_exposure(lio::State& state, double log_tau, double median_var) {
+  state.inv_exposure = std::exp(log_tau);
   state.P.row(lio::kExp).setZero();
   state.P.col(lio::kExp).setZero();
-  state.P(lio::kExp, lio::kExp) = state.inv_exposure * state.inv_exposure * (median_var + kFloor * kFloor);
+  state.P(lio::kExp, lio::kExp) = state.inv_exposure * state.inv_exposure * (median_var + kExposureFloor * kExposureFloor);
+}
+
+}  // namespace
+
+bool SparseDirectUpdater::reset_exposure_on_jump(std::span<const PatchTarget> targets, double sigmas,
+                                                 lio::State& state) {
+  if (!(sigmas > 0.0) || !(state.inv_exposure > 0.0)) return false;
+  double median = 0.0, median_var = 0.0;
+  if (!measure_exposure(targets, median, median_var)) return false;
+  const double predicted_var = state.P(lio::kExp, lio::kExp) / (state.inv_exposure * state.inv_exposure);
+  const double var = predicted_var + median_var + kExposureFloor * kExposureFloor;
+  const double d = median - std::log(state.inv_exposure);
+  if (d * d <= sigmas * sigmas * var) return false;
+  set_exposure(state, median, median_var);
   return true;
 }
 
@@ -222,9 +239,30 @@ std::span<const PatchTarget> SparseDirectUpdater::retrieve(const lio::LidarFrame
   }
   if (config_.exposure_estimation) reset_exposure_on_jump(targets_, config_.exposure_reset_sigma, state);
   const double max_error = error_gate();
+  const auto passing = [&](double tau) {
+    std::size_t n = 0;
+    for (PatchTarget& t : targets_) {
+      t.error = patch_error(t, tau);
+      n += t.error <= max_error ? 1U : 0U;
+    }
+    return n;
+  };
+  std::size_t pass = passing(state.inv_exposure);
+  if (config_.exposure_estimation && config_.exposure_reset_on_gate && 2 * pass < targets_.size()) {
+    // Most patches fail at the predicted τ: a brightness step the random walk cannot follow?
+    double log_tau = 0.0, median_var = 0.0;
+    if (measure_exposure(targets_, log_tau, median_var)) {
+      const std::size_t at_measured = passing(std::exp(log_tau));
+      if (at_measured > pass) {
+        set_exposure(state, log_tau, median_var);
+        pass = at_measured;
+      } else {
+        pass = passing(state.inv_exposure);
+      }
+    }
+  }
   std::size_t kept = 0;
   for (PatchTarget& t : targets_) {
-    t.error = patch_error(t, state.inv_exposure);
     if (t.error <= max_error) {
       targets_[kept++] = t;
     } else {

@@ -121,9 +121,10 @@ TEST_F(SparseDirectScene, InverseExposureFollowsAGainChange) {
 TEST_F(SparseDirectScene, ExposureJumpIsResetBeforeTheGate) {
   // A light switch: the image gets 2.5x darker between two frames while the
   // filter's τ is tight (the random walk allows ~0.1 % per frame).
-  const auto run = [&](double reset_sigma, double gain, FrameStats& stats) {
+  const auto run = [&](double reset_sigma, double gain, FrameStats& stats, bool on_gate = false) {
     VioConfig c;
     c.exposure_reset_sigma = reset_sigma;
+    c.exposure_reset_on_gate = on_gate;
     SparseDirectUpdater sd(sensors, c);
     lio::State x = pose(0.0, 0.0, -0.1);
     const Frame f0 = render(x, 0, 1.0);
@@ -145,11 +146,20 @@ TEST_F(SparseDirectScene, ExposureJumpIsResetBeforeTheGate) {
   EXPECT_NEAR(b.inv_exposure, 2.5, 0.1);
   EXPECT_GT(on.get(Column::kVioPatchesUsed), 100.0);
   EXPECT_LT(position_error(b, pose(0.1, -0.05, -0.08)), 0.01);
+  // vio.exposure_reset_on_gate: the gate would reject most patches, the measured τ passes them.
+  FrameStats gate, steady_gate;
+  const lio::State g = run(0.0, 0.4, gate, true);
+  EXPECT_NEAR(g.inv_exposure, 2.5, 0.1);
+  EXPECT_GT(gate.get(Column::kVioPatchesUsed), 100.0);
+  EXPECT_LT(position_error(g, pose(0.1, -0.05, -0.08)), 0.01);
   // No jump, no reset: the same estimate as without the check.
   const lio::State c = run(0.0, 1.0, steady_off);
   const lio::State d = run(3.0, 1.0, steady_on);
+  const lio::State e = run(0.0, 1.0, steady_gate, true);
   EXPECT_EQ(c.inv_exposure, d.inv_exposure);
   EXPECT_EQ(c.p_world_imu, d.p_world_imu);
+  EXPECT_EQ(c.inv_exposure, e.inv_exposure);
+  EXPECT_EQ(c.p_world_imu, e.p_world_imu);
 }
 
 TEST_F(SparseDirectScene, TracksASequenceWithoutDrift) {

@@ -27,6 +27,10 @@ struct VioConfig {
   /// sigmas, τ jumped (a light switched, the exposure stepped) and is reset to it. 0: never (FAST-LIVO2,
   /// whose τ random walk and gate at the predicted τ reject most patches after a sudden change).
   double exposure_reset_sigma = 0.0;
+  /// When the patch gate at the predicted τ would reject more than half of the candidates, measure τ
+  /// from their brightness ratios (as exposure_reset_sigma does) and take it if more patches pass there:
+  /// the transient a light switch or a burst leaves before the auto exposure catches up. false: FAST-LIVO2.
+  bool exposure_reset_on_gate = false;
   /// Brightness model of a patch beyond the global inverse exposure: "global" (FAST-LIVO2), "gain"
   /// (a per-patch gain: the light falling on the surface changed), "affine" (gain and offset) or "ramp"
   /// (affine with the gain varying linearly across the patch: a lamp carried with the camera).
@@ -66,6 +70,9 @@ void fields(V& v, VioConfig& c) {
   v("exposure_reset_sigma", c.exposure_reset_sigma,
     "> 0: reset the inverse exposure to the candidate patches' brightness ratio (median) before the patch gate "
     "when it differs from the prediction by more than this many sigmas (a sudden change); 0: never (FAST-LIVO2)");
+  v("exposure_reset_on_gate", c.exposure_reset_on_gate,
+    "when the patch gate at the predicted inverse exposure would reject most patches, re-measure it from the "
+    "patches' brightness ratios and keep it if more patches pass (false: FAST-LIVO2)");
   v("patch_brightness", c.patch_brightness,
     "brightness of a patch beyond the global exposure: global (FAST-LIVO2), gain (per-patch gain, eliminated) "
     "affine (per-patch gain and offset) or ramp (affine with a linear gain ramp across the patch: a lamp on the "

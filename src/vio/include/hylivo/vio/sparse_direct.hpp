@@ -50,7 +50,8 @@ class SparseDirectUpdater : public lio::VisualUpdater {
   /// retrieveFromVisualSparseMap: one target per grid cell (nearest in-view,
   /// unoccluded map point), reference patch warped into the current view;
   /// targets whose patch error exceeds the threshold are dropped (counted). Before the gate, with
-  /// vio.exposure_reset_sigma > 0, reset_exposure_on_jump() may reset state.inv_exposure.
+  /// vio.exposure_reset_sigma > 0, reset_exposure_on_jump() may reset state.inv_exposure; with
+  /// vio.exposure_reset_on_gate, so may a gate that would reject most targets.
   std::span<const PatchTarget> retrieve(const lio::LidarFrameContext& lidar, lio::State& state);
   /// The frame's inverse exposure from the targets' brightness: the median over targets of
   /// τ_ref·Σ ref / Σ cur (finest valid level, 8x8 at the predicted pixel). When its log differs from
@@ -58,6 +59,9 @@ class SparseDirectUpdater : public lio::VisualUpdater {
   /// and decouples it in P (a jump the random walk does not model). Needs 20 usable targets.
   /// Returns true on a reset.
   bool reset_exposure_on_jump(std::span<const PatchTarget> targets, double sigmas, lio::State& state);
+  /// The median over targets of log(τ_ref·Σ ref / Σ cur) and the variance of that median; false with
+  /// fewer than 20 usable targets.
+  bool measure_exposure(std::span<const PatchTarget> targets, double& log_tau, double& variance);
   /// computeJacobianAndUpdateEKF on `targets`, coarse to fine, through lio::iterated_update.
   SparseDirectResult update_on(std::span<const PatchTarget> targets, lio::State& state);
   /// generateVisualMapPoints: best Shi-Tomasi LiDAR plane point in each empty cell. The LiDAR points are
