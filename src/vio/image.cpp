@@ -40,9 +40,9 @@ Vignetting::Vignetting(const std::vector<double>& k, int width, int height, doub
         rp *= r2;
         v += ki * rp;
       }
-      if (!(v > 0.0 && v <= 1.5)) {
+      if (!(v >= 0.1 && v <= 1.5)) {
         fail(ErrorCode::kConfig,
-             "sensors.camera.vignetting: V = {:.3f} at pixel ({}, {}), outside (0, 1.5]; check the coefficients "
+             "sensors.camera.vignetting: V = {:.3f} at pixel ({}, {}), outside [0.1, 1.5]; check the coefficients "
              "(k1 k2 k3 of V = 1 + k1 r^2 + k2 r^4 + k3 r^6, r = 1 at pixel (0, 0))",
              v, x, y);
       }

@@ -194,8 +194,8 @@ bool SparseDirectUpdater::measure_exposure(std::span<const PatchTarget> targets,
   log_tau = *mid;
   for (double& r : log_ratios_) r = std::abs(r - log_tau);
   std::nth_element(log_ratios_.begin(), mid, log_ratios_.end());
-  const double spread = 1.4826 * *mid;                             // robust sigma of one patch (MAD)
-  variance = 1.57 * spread * spread / static_cast<double>(n);      // of the median (≈ π/2 σ²/n)
+  const double spread = 1.4826 * *mid;                         // robust sigma of one patch (MAD)
+  variance = 1.57 * spread * spread / static_cast<double>(n);  // of the median (≈ π/2 σ²/n)
   return true;
 }
 
@@ -207,7 +207,8 @@ void set_exposure(lio::State& state, double log_tau, double median_var) {
   state.inv_exposure = std::exp(log_tau);
   state.P.row(lio::kExp).setZero();
   state.P.col(lio::kExp).setZero();
-  state.P(lio::kExp, lio::kExp) = state.inv_exposure * state.inv_exposure * (median_var + kExposureFloor * kExposureFloor);
+  state.P(lio::kExp, lio::kExp) =
+      state.inv_exposure * state.inv_exposure * (median_var + kExposureFloor * kExposureFloor);
 }
 
 }  // namespace
@@ -247,17 +248,15 @@ std::span<const PatchTarget> SparseDirectUpdater::retrieve(const lio::LidarFrame
     }
     return n;
   };
-  std::size_t pass = passing(state.inv_exposure);
+  const std::size_t pass = passing(state.inv_exposure);
   if (config_.exposure_estimation && config_.exposure_reset_on_gate && 2 * pass < targets_.size()) {
     // Most patches fail at the predicted τ: a brightness step the random walk cannot follow?
     double log_tau = 0.0, median_var = 0.0;
     if (measure_exposure(targets_, log_tau, median_var)) {
-      const std::size_t at_measured = passing(std::exp(log_tau));
-      if (at_measured > pass) {
+      if (passing(std::exp(log_tau)) > pass) {
         set_exposure(state, log_tau, median_var);
-        pass = at_measured;
       } else {
-        pass = passing(state.inv_exposure);
+        (void)passing(state.inv_exposure);  // the errors at the τ kept
       }
     }
   }

@@ -293,6 +293,7 @@ TEST(Vignetting, DividesTheFallOffOutAndRefusesBadCoefficients) {
   EXPECT_NEAR(out.at<std::uint8_t>(47, 63), 250, 1);
   EXPECT_FALSE(Vignetting({}, w, h, cx, cy).enabled());
   EXPECT_THROW(Vignetting({-1.2}, w, h, cx, cy), Error);           // V < 0 in the corners
+  EXPECT_THROW(Vignetting({-0.95}, w, h, cx, cy), Error);          // V = 0.05: a 20x gain
   EXPECT_THROW(Vignetting({0.1, 0.1, 0.1, 0.1}, w, h, cx, cy), Error);  // four coefficients
   EXPECT_THROW(v.apply(cv::Mat(10, 10, CV_8UC1, cv::Scalar(0)), out), Error);
 }

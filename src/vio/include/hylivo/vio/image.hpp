@@ -42,7 +42,7 @@ class Vignetting {
  public:
   Vignetting() = default;
   /// No coefficients: disabled. Throws (kConfig) on more than 3, or a V
-  /// that is not in (0, 1.5] somewhere in the image.
+  /// that is not in [0.1, 1.5] somewhere in the image.
   Vignetting(const std::vector<double>& k, int width, int height, double cx, double cy);
   [[nodiscard]] bool enabled() const { return !gain_.empty(); }
   /// out = in / V, in 8-bit mono of the size given at construction.
