@@ -205,7 +205,8 @@ void exposure(const std::vector<RunRecord>& runs, ReportTables& t) {
       }
       any = true;
       const eval::ExposureTracking& x = r->exposure->tracking;
-      line += fmt::format(" {} / {} |", num(x.corr_levels, 2), num(x.corr_changes, 2));
+      line += std::isnan(x.corr_levels) ? std::string(" constant |")
+                                        : fmt::format(" {} / {} |", num(x.corr_levels, 2), num(x.corr_changes, 2));
       t.exposure_csv += fmt::format("{},{},{},{},{},{},{},{},{}\n", seq, c, x.n, num(x.corr_levels, 4),
                                     num(x.slope_levels, 4), num(x.corr_changes, 4), num(x.slope_changes, 4),
                                     num(x.sd_log_b, 4), r->exposure->light_column ? 1 : 0);
@@ -222,7 +223,7 @@ void exposure(const std::vector<RunRecord>& runs, ReportTables& t) {
   }
   t.exposure_markdown +=
       "\nInverse exposure τ against the simulator's 1/(exposure · gain · light): correlation of the logs / of their "
-      "changes over 1 s (1: τ follows; empty where nothing changes). Cloud shadows and a headlamp light the scene "
+      "changes over 1 s (1: τ follows; constant: exposure and light never changed). Cloud shadows and a headlamp light the scene "
       "unevenly, which a global τ cannot follow.\n";
   t.json["exposure"] = rows;
 }

@@ -73,12 +73,18 @@ fs::path groundtruth_of(const RunRecord& r, const nlohmann::json& bench) {
   return {};
 }
 
-// A simulated sequence keeps exposure.csv beside its ground truth.
+// A simulated sequence keeps exposure.csv beside its ground truth (the run folder has a copy of the
+// ground truth only).
 void check_exposure_of(RunRecord& r, const nlohmann::json& bench) {
-  const fs::path gt = groundtruth_of(r, bench);
-  if (gt.empty() || !r.frames.has("inv_exposure")) return;
-  const fs::path csv = gt.parent_path() / "exposure.csv";
-  if (!fs::is_regular_file(csv)) return;
+  if (!r.frames.has("inv_exposure")) return;
+  fs::path csv;
+  for (const std::string& gt : {text(bench, "groundtruth"), text(r.summary, "groundtruth")}) {
+    if (!gt.empty() && fs::is_regular_file(fs::path(gt).parent_path() / "exposure.csv")) {
+      csv = fs::path(gt).parent_path() / "exposure.csv";
+      break;
+    }
+  }
+  if (csv.empty()) return;
   try {
     r.exposure = check_exposure(CsvTable::read(csv), r.frames);
   } catch (const Error&) {

@@ -59,8 +59,13 @@ void make_run(const fs::path& dir, const std::string& seq, const std::string& cf
     append_frame_stats_csv(frames, row);
   }
   std::ofstream(dir / "frames.csv") << frames;
+  nlohmann::json bench = {{"sequence", seq}, {"configuration", cfg}, {"status", "ok"}};
   if (seq == "steady") {  // a simulated sequence's exposure.csv: sd's τ follows 1/b, xfeat_mnn's the inverse
-    std::ofstream ex(dir / "exposure.csv");
+    const fs::path sequence = dir / "sequence";
+    fs::create_directories(sequence);
+    fs::copy_file(dir / "groundtruth.tum", sequence / "groundtruth.tum");
+    bench["groundtruth"] = (sequence / "groundtruth.tum").string();
+    std::ofstream ex(sequence / "exposure.csv");
     ex << "stamp_ns,exposure_s,gain,mean_signal,saturated,subexposures,light\n";
     for (int i = 1; i < 60; i += 2) {
       const double tau = std::exp(0.2 * std::sin(0.4 * i));
@@ -74,7 +79,6 @@ void make_run(const fs::path& dir, const std::string& seq, const std::string& cf
   res.close();
   std::ofstream(dir / "summary.json") << nlohmann::json{{"status", "ok"}, {"frontend", cfg}, {"config_name", seq},
                                                         {"realtime_factor", 1.5}, {"wall_time_s", 10.0}}.dump();
-  nlohmann::json bench = {{"sequence", seq}, {"configuration", cfg}, {"status", "ok"}};
   bench.update(bench_extra);
   std::ofstream(dir / "bench.json") << bench.dump();
 }
