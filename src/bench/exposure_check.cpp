@@ -1,5 +1,6 @@
 #include <hylivo/bench/exposure_check.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <unordered_map>
 #include <vector>
@@ -25,6 +26,10 @@ ExposureCheck check_exposure(const CsvTable& exposure, const CsvTable& frames) {
     b_at[std::llround(ns[i] * 1e-6)] = e[i] * g[i] * (out.light_column ? light[i] : 1.0);
   }
   const auto stamp = frames.numeric("stamp"), inv = frames.numeric("inv_exposure");
+  if (std::none_of(inv.begin(), inv.end(), [](double v) { return std::isfinite(v); })) {
+    fail(ErrorCode::kBadData, "frames table: no inverse-exposure estimate in it (a run without camera update, "
+         "e.g. frontend lio)");
+  }
   std::vector<double> t, tau, b;
   for (std::size_t i = 0; i < stamp.size(); ++i) {
     if (!std::isfinite(inv[i]) || !std::isfinite(stamp[i])) continue;  // not a camera step

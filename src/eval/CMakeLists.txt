@@ -22,6 +22,11 @@ if(HYLIVO_BUILD_TESTS)
             --exposure ${eval_data}/exposure_sim.csv --frames ${eval_data}/exposure_frames.csv)
   set_tests_properties(eval.cli_exposure_follows PROPERTIES
     PASS_REGULAR_EXPRESSION "over 60 images.*levels \\(log\\) +1\\.000 +1\\.000.*changes over 1 s +1\\.000 +1\\.000")
+  add_test(NAME eval.cli_exposure_without_estimate
+    COMMAND hylivo eval --gt ${eval_data}/ape_gt.tum --est ${eval_data}/ape_est.tum
+            --exposure ${eval_data}/exposure_sim.csv --frames ${eval_data}/exposure_frames_lio.csv)
+  set_tests_properties(eval.cli_exposure_without_estimate PROPERTIES
+    PASS_REGULAR_EXPRESSION "no inverse-exposure estimate in it")
   set_tests_properties(eval.cli_missing_file PROPERTIES PASS_REGULAR_EXPRESSION "hylivo eval: error: .*not found")
   set_tests_properties(eval.cli_bad_alignment PROPERTIES PASS_REGULAR_EXPRESSION "unknown alignment 'se4'")
 endif()
