@@ -8,12 +8,16 @@
 
 namespace hylivo::vio {
 
-void ImagePyramid::build(const cv::Mat& gray, int levels) {
+void ImagePyramid::build(const cv::Mat& gray, int levels, const Vignetting* vignetting) {
   if (gray.type() != CV_8UC1) fail(ErrorCode::kBadData, "image pyramid: expected an 8-bit mono image");
   if (levels < 1 || levels > kMaxLevels) {
     fail(ErrorCode::kConfig, "vio.pyramid_levels must be in [1, {}] (got {})", kMaxLevels, levels);
   }
-  gray.copyTo(levels_[0]);
+  if (vignetting != nullptr && vignetting->enabled()) {
+    vignetting->apply(gray, levels_[0]);
+  } else {
+    gray.copyTo(levels_[0]);
+  }
   for (int l = 1; l < levels; ++l) {
     const auto i = static_cast<std::size_t>(l);
     cv::pyrDown(levels_[i - 1], levels_[i]);

@@ -132,11 +132,7 @@ void SparseDirectUpdater::begin_frame(const ImageFrame& image) {
     cv::resize(*gray, scaled_, cv::Size(camera_.width(), camera_.height()), 0.0, 0.0, cv::INTER_AREA);
     gray = &scaled_;
   }
-  if (vignetting_.enabled()) {
-    vignetting_.apply(*gray, flat_);
-    gray = &flat_;
-  }
-  pyramid_.build(*gray, config_.pyramid_levels);
+  pyramid_.build(*gray, config_.pyramid_levels, &vignetting_);
   stamp_ = image.stamp;
   ++frame_;
 }

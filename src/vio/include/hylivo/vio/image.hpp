@@ -18,18 +18,6 @@ constexpr double kPatchHalf = 0.5 * (kPatchSize - 1);  ///< patch pixel x ↔ of
 /// Offset of patch pixel i (0..kPatchSize−1) from the patch centre.
 constexpr double patch_offset(int i) { return static_cast<double>(i) - kPatchHalf; }
 
-class ImagePyramid {
- public:
-  /// Builds the levels from an 8-bit mono image (copied into reused buffers).
-  void build(const cv::Mat& gray, int levels);
-  [[nodiscard]] const cv::Mat& level(int l) const { return levels_[static_cast<std::size_t>(l)]; }
-  [[nodiscard]] int levels() const { return count_; }
-
- private:
-  std::array<cv::Mat, kMaxLevels> levels_;
-  int count_ = 0;
-};
-
 /// Photometric calibration of radial vignetting: the camera records a
 /// surface at pixel (u, v) V(ρ) = 1 + k1 ρ² + k2 ρ⁴ + k3 ρ⁶ times as bright
 /// as at the principal point, ρ² = ((u − cx)² + (v − cy)²) / (cx² + cy²)
@@ -51,6 +39,19 @@ class Vignetting {
  private:
   int width_ = 0, height_ = 0;
   std::vector<std::uint16_t> gain_;  ///< 1/V in Q12 fixed point (exact enough: 1/4096)
+};
+
+class ImagePyramid {
+ public:
+  /// Builds the levels from an 8-bit mono image (copied into reused buffers;
+  /// with an enabled `vignetting`, divided by it on the way into level 0).
+  void build(const cv::Mat& gray, int levels, const Vignetting* vignetting = nullptr);
+  [[nodiscard]] const cv::Mat& level(int l) const { return levels_[static_cast<std::size_t>(l)]; }
+  [[nodiscard]] int levels() const { return count_; }
+
+ private:
+  std::array<cv::Mat, kMaxLevels> levels_;
+  int count_ = 0;
 };
 
 /// Bilinear intensity at (x, y); the caller guarantees 0 ≤ x < cols−1, 0 ≤ y < rows−1.

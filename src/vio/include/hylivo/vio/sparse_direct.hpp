@@ -119,7 +119,7 @@ class SparseDirectUpdater : public lio::VisualUpdater {
   CameraExtrinsics extrinsics_;
   VisualMap map_;
   ImagePyramid pyramid_;
-  cv::Mat gray_, scaled_, flat_;
+  cv::Mat gray_, scaled_;
   Vignetting vignetting_;
   TimeNs stamp_ = 0;
   std::int64_t frame_ = 0;
