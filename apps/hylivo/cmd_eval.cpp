@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include <hylivo/bench/drift_windows.hpp>
 #include <hylivo/bench/exposure_check.hpp>
 #include <hylivo/common/error.hpp>
 #include <hylivo/eval/json.hpp>
@@ -21,6 +22,7 @@ namespace {
 
 struct EvalArgs {
   std::string gt, est, gt_format = "tum", align = "se3", json, rpe_unit = "m", errors, exposure, frames;
+  double windows_s = 0.0;
   double max_dt = 0.01;
   double rpe_delta = 0.0;
 };
@@ -67,9 +69,45 @@ nlohmann::json exposure_check(const std::string& exposure_csv, const std::string
           {"light_column", c.light_column}};
 }
 
+// Where the run gains its error: per window, and what frames.csv shows there.
+nlohmann::json print_windows(const eval::ApeResult& ape, const std::string& frames_csv, double window_s) {
+  bench::CsvTable frames;
+  if (!frames_csv.empty()) {
+    try {
+      frames = bench::CsvTable::read(frames_csv);
+    } catch (const Error& e) {
+      fail(e.code(), "--frames '{}': {}", frames_csv, e.what());
+    }
+  }
+  const auto windows = bench::drift_windows(ape, frames, window_s);
+  const bench::DriftWindow& worst = bench::worst_window(windows);
+  fmt::print("Error gained per {:g} s window (|e(end) - e(start)|, aligned){}\n", window_s,
+             frames_csv.empty() ? "" : "; LiDAR weakest/strongest information and what frames.csv shows");
+  fmt::print("{:>13} {:>12} {:>12} {:>10}  {}\n", "window_s", "gained_mm", "max_err_mm", "lidar", "");
+  nlohmann::json out = nlohmann::json::array();
+  const auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+  for (const auto& w : windows) {
+    fmt::print("{:>6.1f}-{:<6.1f} {:>12.1f} {:>12.1f} {:>10} {}{}\n", w.t0_s, w.t1_s, 1e3 * w.drift_m,
+               1e3 * w.max_error_m, std::isfinite(w.lidar_eig_ratio) ? fmt::format("{:.0e}", w.lidar_eig_ratio) : "",
+               &w == &worst ? "* " : "", bench::describe(w));
+    out.push_back({{"t0_s", w.t0_s}, {"t1_s", w.t1_s}, {"drift_m", w.drift_m}, {"max_error_m", w.max_error_m},
+                   {"lidar_eig_ratio", num(w.lidar_eig_ratio)}, {"patches", num(w.patches)},
+                   {"rejected_fraction", num(w.rejected_fraction)}, {"skipped_fraction", num(w.skipped_fraction)},
+                   {"inlier_ratio", num(w.inlier_ratio)}, {"log_tau_change", num(w.log_tau_change)}});
+  }
+  return out;
+}
+
 void run_eval(const EvalArgs& a) {
-  if (a.exposure.empty() != a.frames.empty()) {
-    fail(ErrorCode::kUsage, "--exposure and --frames go together (SEQ/exposure.csv and RUN/frames.csv)");
+  if (!a.exposure.empty() && a.frames.empty()) {
+    fail(ErrorCode::kUsage, "--exposure needs --frames (SEQ/exposure.csv and RUN/frames.csv)");
+  }
+  if (!a.frames.empty() && a.exposure.empty() && !(a.windows_s > 0.0)) {
+    fail(ErrorCode::kUsage, "--frames goes with --exposure SEQ/exposure.csv or --windows SECONDS");
+  }
+  if (a.windows_s < 0.0) fail(ErrorCode::kUsage, "--windows must be > 0 s (got {})", a.windows_s);
+  if (!a.frames.empty() && !std::filesystem::is_regular_file(a.frames)) {
+    fail(ErrorCode::kFileNotFound, "--frames '{}' not found; give the run folder's frames.csv", a.frames);
   }
   const auto ref = io::read_trajectory(a.gt, parse_format(a.gt_format));
   const auto est = io::read_trajectory(a.est, io::TrajectoryFormat::kTum);
@@ -108,6 +146,7 @@ void run_eval(const EvalArgs& a) {
   if (!a.exposure.empty()) {
     j["exposure"] = exposure_check(a.exposure, a.frames);
   }
+  if (a.windows_s > 0.0) j["windows"] = print_windows(ape, a.frames, a.windows_s);
   if (!a.json.empty()) {
     std::ofstream out(a.json);
     out << j.dump(2) << '\n';
@@ -131,7 +170,10 @@ void setup_eval(CLI::App& sub) {
   sub.add_option("--exposure", args->exposure,
                  "a simulated sequence's exposure.csv: also compare the run's inverse exposure (needs --frames) with "
                  "1/(exposure*gain*light): correlation and slope of the logs, and of their changes over 1 s");
-  sub.add_option("--frames", args->frames, "the run's frames.csv (with --exposure)");
+  sub.add_option("--frames", args->frames, "the run's frames.csv (with --exposure or --windows)");
+  sub.add_option("--windows", args->windows_s,
+                 "also print the error gained in each window of this many seconds (where the run fails), with what "
+                 "the run's frames.csv (--frames) shows there: LiDAR degeneracy, patches, skipped updates, inliers, τ");
   sub.callback([args] { run_eval(*args); });
 }
 

@@ -74,10 +74,15 @@ ReportTables write_report(const std::vector<RunRecord>& runs, const fs::path& ou
     write_text(out_dir / "exposure.md", t.exposure_markdown);
     write_text(out_dir / "exposure.csv", t.exposure_csv);
   }
+  if (!t.drift_markdown.empty()) {
+    write_text(out_dir / "drift.md", t.drift_markdown);
+    write_text(out_dir / "drift.csv", t.drift_csv);
+  }
   write_text(out_dir / "report.md",
              "# " + options.title + "\n\n## Accuracy\n\n" + t.accuracy_markdown +
                  (t.seeds_markdown.empty() ? "" : "\n## Over seeds\n\n" + t.seeds_markdown) +
                  (t.exposure_markdown.empty() ? "" : "\n## Inverse exposure\n\n" + t.exposure_markdown) +
+                 (t.drift_summary_markdown.empty() ? "" : "\n## Where the error grows\n\n" + t.drift_summary_markdown) +
                  "\n## Time per stage\n\n" + t.stages_markdown + "\n## Resources\n\n" + t.resources_markdown);
   write_text(out_dir / "report.json", t.json.dump(2) + "\n");
   if (options.html) {

@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include <hylivo/bench/drift_windows.hpp>
 #include <hylivo/bench/plan.hpp>
 #include <hylivo/bench/report.hpp>
 #include <hylivo/eval/json.hpp>
@@ -228,6 +229,92 @@ void exposure(const std::vector<RunRecord>& runs, ReportTables& t) {
   t.json["exposure"] = rows;
 }
 
+// Where each run accumulates its error: 5 s windows (drift_windows.hpp).
+void drift(const std::vector<RunRecord>& runs, ReportTables& t) {
+  constexpr double kWindowS = 5.0;
+  std::map<const RunRecord*, std::vector<DriftWindow>> windows;
+  for (const auto& r : runs) {
+    if (r.status == "ok" && r.ape && !r.ape->ref.empty()) windows[&r] = drift_windows(*r.ape, r.frames, kWindowS);
+  }
+  if (windows.empty()) return;
+  t.drift_csv = "sequence,configuration,t0_s,t1_s,drift_m,max_error_m,lidar_eig_ratio,patches,rejected_fraction,"
+                "skipped_fraction,inlier_ratio,log_tau_change\n";
+  t.drift_summary_markdown = "| Sequence | Configuration | worst window (s) | error gained there (mm) | share | "
+                             "what frames.csv shows there |\n|---|---|---|---:|---:|---|\n";
+  nlohmann::json rows = nlohmann::json::array();
+  std::string tables;
+  for (const auto& seq : t.sequences) {
+    std::vector<std::pair<std::string, const std::vector<DriftWindow>*>> columns;
+    for (const auto& c : t.configurations) {
+      const RunRecord* r = find_run(runs, seq, c);
+      if (r != nullptr && windows.count(r) != 0) columns.emplace_back(c, &windows.at(r));
+    }
+    if (columns.empty()) continue;
+    std::size_t rows_n = 0;
+    for (const auto& [c, w] : columns) rows_n = std::max(rows_n, w->size());
+    std::string head = "| window (s) | LiDAR λmin/λmax |";
+    std::string rule = "|---|---:|";
+    for (const auto& [c, w] : columns) {
+      head += fmt::format(" {} |", c);
+      rule += "---:|";
+    }
+    tables += fmt::format("### {}\n\n{}\n{}\n", seq, head, rule);
+    for (std::size_t k = 0; k < rows_n; ++k) {
+      double ratio = kNaN;
+      std::string window;
+      for (const auto& [c, w] : columns) {
+        if (k < w->size()) {
+          window = fmt::format("{:.0f}–{:.0f}", (*w)[k].t0_s, (*w)[k].t1_s);
+          if (std::isnan(ratio)) ratio = (*w)[k].lidar_eig_ratio;
+        }
+      }
+      std::string line = fmt::format("| {} | {} |", window, std::isnan(ratio) ? "" : fmt::format("{:.0e}", ratio));
+      for (const auto& [c, w] : columns) {
+        if (k >= w->size()) {
+          line += "  |";
+          continue;
+        }
+        const DriftWindow& d = (*w)[k];
+        const std::string v = fmt::format("{:.1f}", 1e3 * d.drift_m);
+        line += &d == &worst_window(*w) ? fmt::format(" **{}** |", v) : fmt::format(" {} |", v);
+      }
+      tables += line + "\n";
+    }
+    tables += "\n";
+    for (const auto& [c, w] : columns) {
+      double total = 0.0;
+      for (const DriftWindow& d : *w) {
+        total += d.drift_m;
+        t.drift_csv += fmt::format("{},{},{:.3f},{:.3f},{:.6f},{:.6f},{},{},{},{},{},{}\n", seq, c, d.t0_s, d.t1_s,
+                                   d.drift_m, d.max_error_m, num(d.lidar_eig_ratio, 8), num(d.patches, 1),
+                                   num(d.rejected_fraction, 4), num(d.skipped_fraction, 4), num(d.inlier_ratio, 4),
+                                   num(d.log_tau_change, 4));
+        rows.push_back({{"sequence", seq}, {"configuration", c}, {"t0_s", d.t0_s}, {"t1_s", d.t1_s},
+                        {"drift_m", d.drift_m}, {"max_error_m", d.max_error_m},
+                        {"lidar_eig_ratio", jnum(d.lidar_eig_ratio)}, {"patches", jnum(d.patches)},
+                        {"rejected_fraction", jnum(d.rejected_fraction)},
+                        {"skipped_fraction", jnum(d.skipped_fraction)}, {"inlier_ratio", jnum(d.inlier_ratio)},
+                        {"log_tau_change", jnum(d.log_tau_change)}});
+      }
+      const DriftWindow& worst = worst_window(*w);
+      const std::string what = describe(worst);
+      t.drift_summary_markdown += fmt::format("| {} | {} | {:.0f}–{:.0f} | {:.1f} | {} | {} |\n", seq, c, worst.t0_s,
+                                              worst.t1_s, 1e3 * worst.drift_m,
+                                              total > 0.0 ? fmt::format("{:.0f} %", 100.0 * worst.drift_m / total) : "",
+                                              what.empty() ? "–" : what);
+    }
+  }
+  const std::string note =
+      "\nError gained in a window: |e(end) − e(start)|, e = SE(3)-aligned estimate − truth (mm); share: of the "
+      "sum over the run's windows. LiDAR λmin/λmax: the weakest over the strongest direction of the LiDAR's "
+      "position information (< 1e-3: degenerate). The last column names what stands out in frames.csv there: "
+      "LiDAR degeneracy, skipped camera updates (hybrid_outcome ≥ 2), < 20 patches, ≥ 30 % patches rejected, "
+      "RANSAC inlier ratio < 0.5, inverse exposure changed by ≥ 1.5×.\n";
+  t.drift_summary_markdown += note;
+  t.drift_markdown = t.drift_summary_markdown + "\nPer window (mm; the worst of each run in bold):\n\n" + tables;
+  t.json["drift"] = rows;
+}
+
 std::vector<double> pooled(const std::vector<RunRecord>& runs, const std::string& cfg, const std::string& column) {
   std::vector<double> all;
   for (const auto& r : runs) {
@@ -300,6 +387,7 @@ ReportTables make_tables(const std::vector<RunRecord>& runs) {
   accuracy(runs, t);
   seeds(runs, t);
   exposure(runs, t);
+  drift(runs, t);
   stages(runs, t);
   resources(runs, t);
   return t;

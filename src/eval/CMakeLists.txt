@@ -27,6 +27,15 @@ if(HYLIVO_BUILD_TESTS)
             --exposure ${eval_data}/exposure_sim.csv --frames ${eval_data}/exposure_frames_lio.csv)
   set_tests_properties(eval.cli_exposure_without_estimate PROPERTIES
     PASS_REGULAR_EXPRESSION "no inverse-exposure estimate in it")
+  add_test(NAME eval.cli_windows
+    COMMAND hylivo eval --gt ${eval_data}/ape_gt.tum --est ${eval_data}/ape_est.tum
+            --frames ${eval_data}/exposure_frames.csv --windows 2)
+  set_tests_properties(eval.cli_windows PROPERTIES
+    PASS_REGULAR_EXPRESSION "Error gained per 2 s window.*0\\.0-2\\.0 +0\\.0 +100\\.0.*2\\.0-4\\.0 +200\\.0 +100\\.0 +\\* ")
+  add_test(NAME eval.cli_frames_alone
+    COMMAND hylivo eval --gt ${eval_data}/ape_gt.tum --est ${eval_data}/ape_est.tum
+            --frames ${eval_data}/exposure_frames.csv)
+  set_tests_properties(eval.cli_frames_alone PROPERTIES PASS_REGULAR_EXPRESSION "--frames goes with --exposure")
   set_tests_properties(eval.cli_missing_file PROPERTIES PASS_REGULAR_EXPRESSION "hylivo eval: error: .*not found")
   set_tests_properties(eval.cli_bad_alignment PROPERTIES PASS_REGULAR_EXPRESSION "unknown alignment 'se4'")
 endif()

@@ -138,6 +138,12 @@ TEST_F(Report, TablesFromRunFolders) {
       << t.exposure_markdown;
   EXPECT_EQ(t.exposure_markdown.find("| cave |"), std::string::npos);
   EXPECT_NE(t.exposure_csv.find("steady,sd,30,1.0000,1.0000"), std::string::npos) << t.exposure_csv;
+  // Where the error grows: each run's worst 5 s window, and every window per sequence.
+  EXPECT_TRUE(std::regex_search(t.drift_summary_markdown, std::regex(R"(\| steady \| sd \| [0-9]+–[0-9]+ \| [0-9.]+ \|)")))
+      << t.drift_summary_markdown;
+  EXPECT_NE(t.drift_markdown.find("### cave"), std::string::npos);
+  EXPECT_NE(t.drift_csv.find("\nsteady,xfeat_mnn,0.000,5.000,"), std::string::npos) << t.drift_csv;
+  EXPECT_EQ(t.drift_csv.find("sp_lg"), std::string::npos);  // failed: no APE, no windows
   const auto data = plot_data(runs, t);
   ASSERT_TRUE(data["sweeps"].contains("dark"));
   EXPECT_EQ(data["sweeps"]["dark"]["configurations"]["sd"]["severity"].size(), 2U);
@@ -186,7 +192,7 @@ TEST_F(Report, HtmlRendersEveryPlotInHeadlessChromium) {
   const auto runs = collect_runs({dir_ / "runs"});
   write_report(runs, dir_ / "report");
   for (const char* f : {"index.html", "plotly.js", "data.js", "accuracy.md", "accuracy.csv", "report.json",
-                        "stages.csv", "resources.csv", "report.md"}) {
+                        "stages.csv", "resources.csv", "drift.md", "drift.csv", "report.md"}) {
     EXPECT_TRUE(fs::exists(dir_ / "report" / f)) << f;
   }
   ASSERT_EQ(std::system("command -v chromium >/dev/null 2>&1"), 0)

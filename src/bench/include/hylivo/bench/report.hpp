@@ -4,6 +4,8 @@
 //   stages.{md,csv}     mean time per stage (the paper's stage names) per configuration
 //   resources.{md,csv}  CPU / memory / GPU means and peaks, real-time factor, per configuration
 //   seeds.{md,csv}      multi-seed sequences: APE RMSE median and range over the seeds (plans with `seeds`)
+//   exposure.{md,csv}   simulated sequences: how the inverse exposure follows exposure · gain · light
+//   drift.{md,csv}      where each run fails: error accumulated per 5 s window, with what frames.csv says there
 //   report.md           all tables;  report.json  everything, machine-readable
 //   index.html          interactive plots (Plotly, copied next to it: works offline)
 #include <filesystem>
@@ -27,6 +29,8 @@ struct ReportTables {
   std::string resources_markdown, resources_csv;
   std::string seeds_markdown, seeds_csv;  ///< empty without multi-seed sequences
   std::string exposure_markdown, exposure_csv;  ///< empty without simulated exposure.csv
+  std::string drift_markdown, drift_csv;        ///< error accumulated per 5 s window; empty without APE
+  std::string drift_summary_markdown;           ///< each run's worst window (report.md)
   nlohmann::json json;
 };
 
