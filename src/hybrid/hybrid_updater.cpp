@@ -38,6 +38,9 @@ void check_config(const HybridConfig& c) {
   }
   if (c.min_inliers < 3) fail(ErrorCode::kConfig, "hybrid.min_inliers must be >= 3 (got {})", c.min_inliers);
   if (c.max_map_points < 0) fail(ErrorCode::kConfig, "hybrid.max_map_points must be >= 0");
+  if (c.cell_choice != "confidence" && c.cell_choice != "oldest") {
+    fail(ErrorCode::kConfig, "hybrid.cell_choice must be confidence or oldest (got '{}')", c.cell_choice);
+  }
   if (!(c.lidar_memory_s >= 0.0 && c.lidar_memory_s <= 10.0)) {
     fail(ErrorCode::kConfig, "hybrid.lidar_memory_s must be in [0, 10] s (got {})", c.lidar_memory_s);
   }
@@ -75,6 +78,7 @@ HybridUpdater::HybridUpdater(const SensorConfig& sensors, const vio::VioConfig& 
   const int grid_rows = (sd_.camera().height() + grid_cell_px_ - 1) / grid_cell_px_;
   cell_taken_.assign(static_cast<std::size_t>(grid_cols_ * grid_rows), 0);
   targets_.reserve(cell_taken_.size());
+  oldest_first_ = config_.cell_choice == "oldest";
 }
 
 CameraPose HybridUpdater::camera_pose(const lio::State& state) const {
@@ -151,7 +155,7 @@ void HybridUpdater::validate(const lio::State& state, FrameStats& stats) {
   stats.set(Column::kInlierMatches, static_cast<double>(r.inliers));
 }
 
-void HybridUpdater::select_targets(const lio::State& state) {
+void HybridUpdater::select_targets(std::span<const vio::PatchTarget> in_view, const lio::State& state) {
   targets_.clear();
   std::fill(cell_taken_.begin(), cell_taken_.end(), 0);
   // The most confident inliers first; at most one patch per grid cell.
@@ -159,11 +163,25 @@ void HybridUpdater::select_targets(const lio::State& state) {
   for (int i = 0; i < static_cast<int>(correspondences_.size()); ++i) {
     if (corr_inlier_[static_cast<std::size_t>(i)] != 0) order_.push_back(i);
   }
-  std::sort(order_.begin(), order_.end(), [&](int a, int b) {
-    const float ca = correspondences_[static_cast<std::size_t>(a)].confidence;
-    const float cb = correspondences_[static_cast<std::size_t>(b)].confidence;
-    return ca != cb ? ca > cb : a < b;
-  });
+  if (oldest_first_) {
+    const TimeNs now = sd_.stamp();
+    order_key_.resize(correspondences_.size());
+    for (const int i : order_) {
+      const auto point = static_cast<int>(correspondences_[static_cast<std::size_t>(i)].map_point);
+      order_key_[static_cast<std::size_t>(i)] = sd_.map().point(point).oldest_stamp(now);
+    }
+    std::sort(order_.begin(), order_.end(), [&](int a, int b) {
+      const TimeNs ta = order_key_[static_cast<std::size_t>(a)];
+      const TimeNs tb = order_key_[static_cast<std::size_t>(b)];
+      return ta != tb ? ta < tb : a < b;
+    });
+  } else {
+    std::sort(order_.begin(), order_.end(), [&](int a, int b) {
+      const float ca = correspondences_[static_cast<std::size_t>(a)].confidence;
+      const float cb = correspondences_[static_cast<std::size_t>(b)].confidence;
+      return ca != cb ? ca > cb : a < b;
+    });
+  }
   for (const int i : order_) {
     vio::PatchTarget& t = targets_.emplace_back();
     const auto point = static_cast<int>(correspondences_[static_cast<std::size_t>(i)].map_point);
@@ -174,6 +192,13 @@ void HybridUpdater::select_targets(const lio::State& state) {
       continue;
     }
     cell_taken_[static_cast<std::size_t>(t.cell)] = 1;
+  }
+  if (config_.fill_from_map && !targets_.empty()) {
+    for (const vio::PatchTarget& t : in_view) {
+      if (t.cell < 0 || cell_taken_[static_cast<std::size_t>(t.cell)] != 0) continue;
+      cell_taken_[static_cast<std::size_t>(t.cell)] = 1;
+      targets_.push_back(t);
+    }
   }
   info_.patches = static_cast<int>(targets_.size());
 }
@@ -298,7 +323,7 @@ void HybridUpdater::update(const ImageFrame& image, const lio::LidarFrameContext
   lap.restart();
   validate(state, stats);
   lap.restart();
-  select_targets(state);
+  select_targets(in_view, state);
   lidar_prior_ = state;
   photometric_update(in_view, state);
   stats.set(Column::kJacobianUpdateMs, lap.lap_ms());

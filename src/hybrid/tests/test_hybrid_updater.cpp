@@ -207,6 +207,41 @@ TEST(HybridUpdater, PatchErrorGateDropsPatchesThatDisagreeWithTheirReference) {
               ungated_kept, a[6].error_m, b[6].error_m);
 }
 
+// hybrid.fill_from_map: grid cells without an inlier's patch take the sparse-direct candidate found there, so a
+// frame has at least as many patches as with the inliers alone, and more once tracks have ended.
+// hybrid.cell_choice=oldest: each cell takes the inlier with the oldest map point, so the patches are older.
+TEST(HybridUpdater, FillFromMapAndOldestChoiceChangeWhichPatchesAreUsed) {
+  HybridConfig fill = abundant();
+  fill.fill_from_map = true;
+  HybridConfig oldest = abundant();
+  oldest.cell_choice = "oldest";
+  testing::PlaneScene scene_a, scene_b, scene_c;
+  auto inliers_only = make(scene_a, abundant());
+  auto filled = make(scene_b, fill);
+  auto old_first = make(scene_c, oldest);
+  const int frames = 12;
+  const auto a = run(*inliers_only, scene_a, frames, 0.01);
+  const auto b = run(*filled, scene_b, frames, 0.01);
+  const auto c = run(*old_first, scene_c, frames, 0.01);
+  double patches_a = 0.0, patches_b = 0.0, age_a = 0.0, age_c = 0.0;
+  for (int k = 1; k < frames; ++k) {
+    EXPECT_GE(b[k].stats.get(Column::kSparseMapSize), a[k].stats.get(Column::kSparseMapSize)) << "frame " << k;
+    EXPECT_LT(b[k].error_m, 0.1 * 0.01) << "frame " << k;
+    EXPECT_LT(c[k].error_m, 0.1 * 0.01) << "frame " << k;
+    patches_a += a[k].stats.get(Column::kSparseMapSize);
+    patches_b += b[k].stats.get(Column::kSparseMapSize);
+    age_a += a[k].stats.get(Column::kPatchAgeS);
+    age_c += c[k].stats.get(Column::kPatchAgeS);
+  }
+  EXPECT_GT(patches_b, patches_a);
+  EXPECT_GT(age_c, age_a);
+  std::printf("patches per frame %.1f inliers only, %.1f filled; mean patch age %.3f s confidence, %.3f s oldest\n",
+              patches_a / (frames - 1), patches_b / (frames - 1), age_a / (frames - 1), age_c / (frames - 1));
+  HybridConfig bad;
+  bad.cell_choice = "newest";
+  EXPECT_THROW(make(scene_a, bad), Error);
+}
+
 TEST(HybridUpdater, NegativeReprojectionSigmaIsAConfigError) {
   testing::PlaneScene scene;
   HybridConfig bad;

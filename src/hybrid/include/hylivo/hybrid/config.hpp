@@ -3,6 +3,7 @@
 // the paper (../shared/DESIGN.md §6, Table III: 640x480 input, 3x3 LiDAR
 // window; 4 px reprojection / matching distance).
 #include <cstdint>
+#include <string>
 
 namespace hylivo::hybrid {
 
@@ -30,6 +31,13 @@ struct HybridConfig {
   /// > 0: the RANSAC inliers also update the pose through their reprojection error with this sigma (px),
   /// before the sparse-direct update (a hylivo extension); 0: the paper's method (features select patches only).
   double reprojection_sigma_px = 0.0;
+  /// Grid cells without an inlier's patch take the sparse-direct candidate retrieveFromVisualSparseMap found
+  /// there (a visual map point whose track ended, under the same patch-error gate): a hylivo extension; false:
+  /// the paper's method, inliers only.
+  bool fill_from_map = false;
+  /// Which inlier a grid cell takes: "confidence" (the most confident match) or "oldest" (the map point with
+  /// the oldest observation: the longest-lived anchor).
+  std::string cell_choice = "confidence";
 };
 
 template <class V>
@@ -65,6 +73,12 @@ void fields(V& v, HybridConfig& c) {
   v("reprojection_sigma_px", c.reprojection_sigma_px,
     "> 0: the RANSAC inliers also update the pose through their reprojection error with this sigma (px) before "
     "the sparse-direct update (a hylivo extension); 0: the paper's method, features only select the patches");
+  v("fill_from_map", c.fill_from_map,
+    "grid cells without an inlier's patch take the sparse-direct candidate found there (a hylivo extension; "
+    "false: the paper's method, inliers' patches only)");
+  v("cell_choice", c.cell_choice,
+    "which inlier a grid cell takes: confidence (the most confident match) or oldest (the map point observed "
+    "longest ago: the longest-lived anchor)");
 }
 
 }  // namespace hylivo::hybrid

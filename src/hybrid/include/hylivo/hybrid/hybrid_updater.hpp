@@ -86,7 +86,7 @@ class HybridUpdater : public lio::VisualUpdater {
   void extract_current(const ImageFrame& image, FrameStats& stats);
   void match_previous(FrameStats& stats);
   void validate(const lio::State& state, FrameStats& stats);
-  void select_targets(const lio::State& state);
+  void select_targets(std::span<const vio::PatchTarget> in_view, const lio::State& state);
   void photometric_update(std::span<const vio::PatchTarget> in_view, lio::State& state);
   /// Iterated update on the inliers' reprojection errors (hybrid.reprojection_sigma_px > 0).
   void geometric_update(lio::State& state) const;
@@ -147,6 +147,8 @@ class HybridUpdater : public lio::VisualUpdater {
   std::vector<double> map_depth_;
   std::vector<TimeNs> point_claimed_;  ///< per map point: stamp of the frame whose keypoint took it
   std::vector<int> order_;
+  std::vector<TimeNs> order_key_;
+  bool oldest_first_ = false;  ///< hybrid.cell_choice == "oldest"
   vio::SparseDirectResult sd_result_;
   lio::State lidar_prior_;  ///< the state the LiDAR points were placed with (before the camera update)
   HybridFrameInfo info_;

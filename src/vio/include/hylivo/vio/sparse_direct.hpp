@@ -92,6 +92,7 @@ class SparseDirectUpdater : public lio::VisualUpdater {
   [[nodiscard]] const Camera& camera() const { return camera_; }
   [[nodiscard]] const CameraExtrinsics& extrinsics() const { return extrinsics_; }
   [[nodiscard]] const VisualMap& map() const { return map_; }
+  [[nodiscard]] TimeNs stamp() const { return stamp_; }  ///< of the frame begin_frame() started
   [[nodiscard]] const ImagePyramid& pyramid() const { return pyramid_; }
   [[nodiscard]] int rejected_last_retrieve() const { return rejected_; }
   /// Every map point the last retrieve() found in view (inside the image border, in the voxels it
