@@ -185,10 +185,13 @@ void HybridUpdater::select_targets(std::span<const vio::PatchTarget> in_view, co
   for (const int i : order_) {
     vio::PatchTarget& t = targets_.emplace_back();
     const auto point = static_cast<int>(correspondences_[static_cast<std::size_t>(i)].map_point);
-    if (!sd_.make_target(point, state, t) || t.cell < 0 ||
-        cell_taken_[static_cast<std::size_t>(t.cell)] != 0 ||
-        (config_.patch_error_gate && !(t.error <= sd_.error_gate()))) {
+    if (!sd_.make_target(point, state, t) || t.cell < 0 || cell_taken_[static_cast<std::size_t>(t.cell)] != 0) {
       targets_.pop_back();
+      continue;
+    }
+    if (config_.patch_error_gate && !(t.error <= sd_.error_gate())) {
+      targets_.pop_back();
+      ++info_.gate_rejected;
       continue;
     }
     cell_taken_[static_cast<std::size_t>(t.cell)] = 1;
@@ -337,12 +340,15 @@ void HybridUpdater::update(const ImageFrame& image, const lio::LidarFrameContext
   stats.set(Column::kSparseMapSize, static_cast<double>(targets_.size()));
   stats.set(Column::kVisualMapPoints, static_cast<double>(sd_.map().size()));
   stats.set(Column::kVioPatchesUsed, sd_result_.patches_used);
-  stats.set(Column::kVioPatchesRejected, static_cast<double>(info_.patches) - static_cast<double>(targets_.size()));
+  stats.set(Column::kVioPatchesRejected, info_.gate_rejected);
   stats.set(Column::kVioIterations, sd_result_.iterations);
   stats.set(Column::kVioStepRejected, sd_result_.rejected_steps);
   if (!targets_.empty()) stats.set(Column::kPatchAgeS, sd_.median_age_s(targets_));
   stats.set(Column::kExposureInv, state.inv_exposure);
   stats.set(Column::kHybridOutcome, static_cast<double>(info_.outcome));
+  stats.set(Column::kMapPointsCarried, info_.carried);
+  stats.set(Column::kMapPointsReused, info_.reused);
+  stats.set(Column::kMapPointsCreated, info_.created);
   std::swap(previous_, current_);
   std::swap(previous_anchor_, current_anchor_);
   // VIO time of the frame, feature extraction included wherever it ran (the

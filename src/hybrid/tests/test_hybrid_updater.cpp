@@ -202,6 +202,10 @@ TEST(HybridUpdater, PatchErrorGateDropsPatchesThatDisagreeWithTheirReference) {
   const double kept = a[6].stats.get(Column::kSparseMapSize), ungated_kept = b[6].stats.get(Column::kSparseMapSize);
   EXPECT_GT(kept, 10.0);
   EXPECT_LT(kept, 0.75 * ungated_kept);
+  // frames.csv counts the gate's rejections, as sparse-direct's retrieve does.
+  EXPECT_GT(a[6].stats.get(Column::kVioPatchesRejected), 0.1 * ungated_kept);
+  EXPECT_EQ(b[6].stats.get(Column::kVioPatchesRejected), 0.0);
+  EXPECT_EQ(a[3].stats.get(Column::kVioPatchesRejected), 0.0);
   EXPECT_LT(a[6].error_m, 0.01);
   std::printf("patches in the half-brightened frame: %.0f gated, %.0f ungated; error %.4f / %.4f m\n", kept,
               ungated_kept, a[6].error_m, b[6].error_m);

@@ -59,7 +59,10 @@ namespace hylivo {
   X(kFeatureWaitMs,          "feature_wait_ms")                                          \
   X(kMatchingMs,             "matching_ms")                                              \
   X(kGeometricValidationMs,  "geometric_validation_ms")                                  \
-  X(kHybridOutcome,          "hybrid_outcome")
+  X(kHybridOutcome,          "hybrid_outcome")                                           \
+  X(kMapPointsCarried,       "map_points_carried")                                       \
+  X(kMapPointsReused,        "map_points_reused")                                        \
+  X(kMapPointsCreated,       "map_points_created")
 // clang-format on
 
 enum class Column : std::size_t {

@@ -57,6 +57,7 @@ struct HybridFrameInfo {
   int correspondences = 0;
   int inliers = 0;
   int patches = 0;
+  int gate_rejected = 0;  ///< inliers whose patch failed the patch-error gate (hybrid.patch_error_gate)
   int carried = 0;     ///< keypoint associations carried to the next frame
   int created = 0;     ///< new map points from keypoints
   int reused = 0;      ///< keypoints that took an existing map point (hybrid.reuse_map_points)
