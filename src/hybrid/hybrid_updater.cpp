@@ -158,7 +158,8 @@ void HybridUpdater::validate(const lio::State& state, FrameStats& stats) {
 void HybridUpdater::select_targets(std::span<const vio::PatchTarget> in_view, const lio::State& state) {
   targets_.clear();
   std::fill(cell_taken_.begin(), cell_taken_.end(), 0);
-  // The most confident inliers first; at most one patch per grid cell.
+  // The most confident inliers first (hybrid.cell_choice=oldest: the oldest map points first); at most one
+  // patch per grid cell; with hybrid.fill_from_map, cells left empty take the sparse-direct candidate there.
   order_.clear();
   for (int i = 0; i < static_cast<int>(correspondences_.size()); ++i) {
     if (corr_inlier_[static_cast<std::size_t>(i)] != 0) order_.push_back(i);
