@@ -85,15 +85,11 @@ nlohmann::json print_windows(const eval::ApeResult& ape, const std::string& fram
              frames_csv.empty() ? "" : "; LiDAR weakest/strongest information and what frames.csv shows");
   fmt::print("{:>13} {:>12} {:>12} {:>10}  {}\n", "window_s", "gained_mm", "max_err_mm", "lidar", "");
   nlohmann::json out = nlohmann::json::array();
-  const auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
   for (const auto& w : windows) {
     fmt::print("{:>6.1f}-{:<6.1f} {:>12.1f} {:>12.1f} {:>10} {}{}\n", w.t0_s, w.t1_s, 1e3 * w.drift_m,
                1e3 * w.max_error_m, std::isfinite(w.lidar_eig_ratio) ? fmt::format("{:.0e}", w.lidar_eig_ratio) : "",
                &w == &worst ? "* " : "", bench::describe(w));
-    out.push_back({{"t0_s", w.t0_s}, {"t1_s", w.t1_s}, {"drift_m", w.drift_m}, {"max_error_m", w.max_error_m},
-                   {"lidar_eig_ratio", num(w.lidar_eig_ratio)}, {"patches", num(w.patches)},
-                   {"rejected_fraction", num(w.rejected_fraction)}, {"skipped_fraction", num(w.skipped_fraction)},
-                   {"inlier_ratio", num(w.inlier_ratio)}, {"log_tau_change", num(w.log_tau_change)}});
+    out.push_back(bench::to_json(w));
   }
   return out;
 }

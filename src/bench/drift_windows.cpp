@@ -134,6 +134,20 @@ std::string describe(const DriftWindow& w) {
   return s;
 }
 
+nlohmann::json to_json(const DriftWindow& w) {
+  const auto num = [](double v) { return finite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+  return {{"t0_s", w.t0_s},
+          {"t1_s", w.t1_s},
+          {"drift_m", w.drift_m},
+          {"max_error_m", w.max_error_m},
+          {"lidar_eig_ratio", num(w.lidar_eig_ratio)},
+          {"patches", num(w.patches)},
+          {"rejected_fraction", num(w.rejected_fraction)},
+          {"skipped_fraction", num(w.skipped_fraction)},
+          {"inlier_ratio", num(w.inlier_ratio)},
+          {"log_tau_change", num(w.log_tau_change)}};
+}
+
 const DriftWindow& worst_window(const std::vector<DriftWindow>& windows) {
   return *std::max_element(windows.begin(), windows.end(),
                            [](const DriftWindow& a, const DriftWindow& b) { return a.drift_m < b.drift_m; });

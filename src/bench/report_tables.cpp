@@ -244,17 +244,24 @@ void drift(const std::vector<RunRecord>& runs, ReportTables& t) {
   nlohmann::json rows = nlohmann::json::array();
   std::string tables;
   for (const auto& seq : t.sequences) {
-    std::vector<std::pair<std::string, const std::vector<DriftWindow>*>> columns;
+    struct RunWindows {
+      std::string configuration;
+      const std::vector<DriftWindow>* windows;
+      const DriftWindow* worst;
+    };
+    std::vector<RunWindows> columns;
     for (const auto& c : t.configurations) {
       const RunRecord* r = find_run(runs, seq, c);
-      if (r != nullptr && windows.count(r) != 0) columns.emplace_back(c, &windows.at(r));
+      if (r == nullptr || windows.count(r) == 0) continue;
+      const std::vector<DriftWindow>& w = windows.at(r);
+      columns.push_back({c, &w, &worst_window(w)});
     }
     if (columns.empty()) continue;
     std::size_t rows_n = 0;
-    for (const auto& [c, w] : columns) rows_n = std::max(rows_n, w->size());
+    for (const auto& [c, w, worst] : columns) rows_n = std::max(rows_n, w->size());
     std::string head = "| window (s) | LiDAR λmin/λmax |";
     std::string rule = "|---|---:|";
-    for (const auto& [c, w] : columns) {
+    for (const auto& [c, w, worst] : columns) {
       head += fmt::format(" {} |", c);
       rule += "---:|";
     }
@@ -262,26 +269,26 @@ void drift(const std::vector<RunRecord>& runs, ReportTables& t) {
     for (std::size_t k = 0; k < rows_n; ++k) {
       double ratio = kNaN;
       std::string window;
-      for (const auto& [c, w] : columns) {
+      for (const auto& [c, w, worst] : columns) {
         if (k < w->size()) {
           window = fmt::format("{:.0f}–{:.0f}", (*w)[k].t0_s, (*w)[k].t1_s);
           if (std::isnan(ratio)) ratio = (*w)[k].lidar_eig_ratio;
         }
       }
       std::string line = fmt::format("| {} | {} |", window, std::isnan(ratio) ? "" : fmt::format("{:.0e}", ratio));
-      for (const auto& [c, w] : columns) {
+      for (const auto& [c, w, worst] : columns) {
         if (k >= w->size()) {
           line += "  |";
           continue;
         }
         const DriftWindow& d = (*w)[k];
         const std::string v = fmt::format("{:.1f}", 1e3 * d.drift_m);
-        line += &d == &worst_window(*w) ? fmt::format(" **{}** |", v) : fmt::format(" {} |", v);
+        line += &d == worst ? fmt::format(" **{}** |", v) : fmt::format(" {} |", v);
       }
       tables += line + "\n";
     }
     tables += "\n";
-    for (const auto& [c, w] : columns) {
+    for (const auto& [c, w, worst_ptr] : columns) {
       double total = 0.0;
       for (const DriftWindow& d : *w) {
         total += d.drift_m;
@@ -289,14 +296,12 @@ void drift(const std::vector<RunRecord>& runs, ReportTables& t) {
                                    d.drift_m, d.max_error_m, num(d.lidar_eig_ratio, 8), num(d.patches, 1),
                                    num(d.rejected_fraction, 4), num(d.skipped_fraction, 4), num(d.inlier_ratio, 4),
                                    num(d.log_tau_change, 4));
-        rows.push_back({{"sequence", seq}, {"configuration", c}, {"t0_s", d.t0_s}, {"t1_s", d.t1_s},
-                        {"drift_m", d.drift_m}, {"max_error_m", d.max_error_m},
-                        {"lidar_eig_ratio", jnum(d.lidar_eig_ratio)}, {"patches", jnum(d.patches)},
-                        {"rejected_fraction", jnum(d.rejected_fraction)},
-                        {"skipped_fraction", jnum(d.skipped_fraction)}, {"inlier_ratio", jnum(d.inlier_ratio)},
-                        {"log_tau_change", jnum(d.log_tau_change)}});
+        nlohmann::json row = to_json(d);
+        row["sequence"] = seq;
+        row["configuration"] = c;
+        rows.push_back(std::move(row));
       }
-      const DriftWindow& worst = worst_window(*w);
+      const DriftWindow& worst = *worst_ptr;
       const std::string what = describe(worst);
       t.drift_summary_markdown += fmt::format("| {} | {} | {:.0f}–{:.0f} | {:.1f} | {} | {} |\n", seq, c, worst.t0_s,
                                               worst.t1_s, 1e3 * worst.drift_m,

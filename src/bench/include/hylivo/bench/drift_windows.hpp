@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include <hylivo/bench/csv_table.hpp>
 #include <hylivo/eval/metrics.hpp>
 
@@ -39,6 +41,9 @@ inline constexpr double kDegenerateEigRatio = 1e-3;
 /// What stands out in a window, in words ("LiDAR degenerate (7e-05); 42 % patches rejected"), or "" when
 /// nothing does.
 std::string describe(const DriftWindow& w);
+
+/// The window's fields as JSON (null where NaN), for eval --json and report.json.
+nlohmann::json to_json(const DriftWindow& w);
 
 /// The window with the largest drift (windows must not be empty).
 const DriftWindow& worst_window(const std::vector<DriftWindow>& windows);
