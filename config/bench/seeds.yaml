@@ -1,4 +1,6 @@
-# The LiDAR-degenerate scenarios over five seeds: one seed of the cave or the
+# The LiDAR-degenerate scenarios over five seeds, and the well-constrained
+# control `steady` (where a camera update must do no harm: LIO+SD ≤ LIO-only is
+# judged on its median, the seeds differ by ±10 %): one seed of the cave or the
 # valley says little (a small change moves LIO-only on the cave from 0.24 to
 # 0.74 m), and three can mislead (a change better on seeds 1-3 was worse on 4
 # and 5), so compare configurations on the median and range of the seeds
@@ -7,5 +9,6 @@
 name: seeds
 configurations: [lio, sd, orb_hd, xfeat_mnn]
 sequences:
+  - {name: steady, scenario: steady, seeds: [1, 2, 3, 4, 5]}
   - {name: cave, scenario: cave, seeds: [1, 2, 3, 4, 5]}
   - {name: valley, scenario: valley, seeds: [1, 2, 3, 4, 5]}

@@ -104,8 +104,9 @@ TEST(Plan, ShippedPlansAreValid) {
   EXPECT_EQ(expand(robust).size(), 13U);
   EXPECT_EQ(expand(robust)[1].spec.set.back(), "illumination.switches=0.25");
   const Plan seeds = load_plan(dir / "seeds.yaml");
-  ASSERT_EQ(expand(seeds).size(), 10U);
-  EXPECT_EQ(expand(seeds)[6].spec.name, "valley_s2");
+  ASSERT_EQ(expand(seeds).size(), 15U);
+  EXPECT_EQ(expand(seeds)[0].spec.name, "steady_s1");
+  EXPECT_EQ(expand(seeds)[11].spec.name, "valley_s2");
 }
 
 }  // namespace
