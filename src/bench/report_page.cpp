@@ -37,6 +37,9 @@ const char* const kPageScript = R"JS(
   const plots = [];
   const el = (tag, text) => { const e = document.createElement(tag); if (text !== undefined) e.textContent = text; root.appendChild(e); return e; };
   const fmt = (v, d) => (v === null || v === undefined) ? '' : Number(v).toFixed(d);
+  // As format_metres in the tables: three significant digits, at least three decimals.
+  const metres = (v) => (v === null || v === undefined) ? '' :
+      fmt(v, v === 0 ? 3 : Math.min(9, Math.max(3, 2 - Math.floor(Math.log10(Math.abs(v))))));
 
   function plot(title, traces, layout) {
     const div = el('div');
@@ -65,8 +68,8 @@ const char* const kPageScript = R"JS(
         if (!a) { td.textContent = '–'; return; }
         if (!a.ape_translation_m) { td.textContent = a.status === 'ok' ? 'n/a' : a.status; td.title = a.reason || ''; return; }
         const s = a.ape_translation_m;
-        const r = document.createElement(s.rmse === bestR ? 'b' : 'span'); r.textContent = fmt(s.rmse, 3);
-        const m = document.createElement(s.max === bestM ? 'b' : 'span'); m.textContent = fmt(s.max, 3);
+        const r = document.createElement(s.rmse === bestR ? 'b' : 'span'); r.textContent = metres(s.rmse);
+        const m = document.createElement(s.max === bestM ? 'b' : 'span'); m.textContent = metres(s.max);
         td.appendChild(r); td.appendChild(document.createTextNode(' / ')); td.appendChild(m);
       });
     });

@@ -61,7 +61,7 @@ std::string cell_text(const RunRecord* r, double best_rmse, double best_max) {
   if (!r->ape) return "n/a";
   const auto& s = r->ape->stats;
   const auto mark = [](double v, double best) {
-    const std::string t = fmt::format("{:.3f}", v);
+    const std::string t = format_metres(v);
     return v == best ? fmt::format("**{}**", t) : t;
   };
   return fmt::format("{} / {}", mark(s.rmse, best_rmse), mark(s.max, best_max));
@@ -177,7 +177,8 @@ void seeds(const std::vector<RunRecord>& runs, ReportTables& t) {
       const double lo = rmse.empty() ? kNaN : *std::min_element(rmse.begin(), rmse.end());
       const double hi = rmse.empty() ? kNaN : *std::max_element(rmse.begin(), rmse.end());
       t.seeds_markdown += rmse.empty() ? " n/a |"
-                                       : fmt::format(" {:.3f} [{:.3f}–{:.3f}] ({}/{}) |", median, lo, hi, rmse.size(), n_runs);
+                                       : fmt::format(" {} [{}–{}] ({}/{}) |", format_metres(median), format_metres(lo),
+                                                     format_metres(hi), rmse.size(), n_runs);
       t.seeds_csv += fmt::format("{},{},{},{},{},{},{}\n", g, c, rmse.size(), n_runs, num(median, 6), num(lo, 6), num(hi, 6));
       rows.push_back({{"sequence", g}, {"configuration", c}, {"seeds_ok", rmse.size()}, {"seeds_run", n_runs},
                       {"ape_rmse_median_m", jnum(median)}, {"ape_rmse_min_m", jnum(lo)}, {"ape_rmse_max_m", jnum(hi)}});
@@ -377,6 +378,13 @@ const std::vector<std::string>& stage_columns() {
       "lio_update_ms",               "lio_map_update_ms",           "lio_total_ms",
       "step_total_ms"};
   return names;
+}
+
+std::string format_metres(double v) {
+  if (!std::isfinite(v)) return "n/a";
+  const double a = std::abs(v);
+  const int decimals = a > 0.0 ? std::clamp(2 - static_cast<int>(std::floor(std::log10(a))), 3, 9) : 3;
+  return fmt::format("{:.{}f}", v, decimals);
 }
 
 ReportTables make_tables(const std::vector<RunRecord>& runs) {

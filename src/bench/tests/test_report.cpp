@@ -149,6 +149,18 @@ TEST_F(Report, TablesFromRunFolders) {
   EXPECT_EQ(data["sweeps"]["dark"]["configurations"]["sd"]["severity"].size(), 2U);
 }
 
+// Millimetre-level runs (steady: 2.7 against 2.9 mm) must not all read 0.003.
+TEST(ReportFormat, MetresKeepThreeSignificantDigits) {
+  EXPECT_EQ(format_metres(0.0027094), "0.00271");
+  EXPECT_EQ(format_metres(0.0029137), "0.00291");
+  EXPECT_EQ(format_metres(0.0601), "0.0601");
+  EXPECT_EQ(format_metres(0.2212), "0.221");
+  EXPECT_EQ(format_metres(3.4849), "3.485");
+  EXPECT_EQ(format_metres(12.1284), "12.128");
+  EXPECT_EQ(format_metres(0.0), "0.000");
+  EXPECT_EQ(format_metres(std::nan("")), "n/a");
+}
+
 // Multi-seed groups: median and range per configuration over the seeds; no table without groups.
 TEST_F(Report, SeedsTableSummarisesEachGroup) {
   EXPECT_TRUE(make_tables(collect_runs({dir_ / "runs"})).seeds_markdown.empty());

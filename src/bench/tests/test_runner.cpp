@@ -77,7 +77,7 @@ TEST_F(BenchRunner, RecordsEveryOutcomeAndResumes) {
   EXPECT_EQ(t.sequences, std::vector<std::string>{"steady"});
   ASSERT_TRUE(runs[1].ape.has_value());
   EXPECT_LT(runs[1].ape->stats.rmse, runs[0].ape->stats.rmse);
-  EXPECT_NE(t.accuracy_markdown.find(fmt::format("**{:.3f}**", runs[1].ape->stats.rmse)), std::string::npos);
+  EXPECT_NE(t.accuracy_markdown.find(fmt::format("**{}**", format_metres(runs[1].ape->stats.rmse))), std::string::npos);
   EXPECT_NE(t.accuracy_markdown.find("skipped"), std::string::npos);
   EXPECT_NE(t.accuracy_csv.find("steady,orb_hd,failed"), std::string::npos);
 }

@@ -36,6 +36,10 @@ struct ReportTables {
 
 ReportTables make_tables(const std::vector<RunRecord>& runs);
 
+/// A length in metres for the tables: three significant digits, at least three decimals
+/// (0.00271, 0.0601, 0.221, 3.485), so millimetre-level runs stay apart.
+std::string format_metres(double v);
+
 /// The data the HTML page plots (downsampled series per run, sweeps, tables).
 nlohmann::json plot_data(const std::vector<RunRecord>& runs, const ReportTables& tables);
 
