@@ -5,7 +5,7 @@
 # 0.74 m), and three can mislead (a change better on seeds 1-3 was worse on 4
 # and 5), so compare configurations on the median and range of the seeds
 # table (report/seeds.md). xfeat_lg (≈ 0.2x real time here) is left out to keep
-# the plan near an hour on 2 cores (simulation included).
+# the plan near 40 minutes on 2 cores (simulation included).
 name: seeds
 configurations: [lio, sd, orb_hd, xfeat_mnn]
 sequences:
