@@ -252,10 +252,9 @@ void drift(const std::vector<RunRecord>& runs, ReportTables& t) {
     };
     std::vector<RunWindows> columns;
     for (const auto& c : t.configurations) {
-      const RunRecord* r = find_run(runs, seq, c);
-      if (r == nullptr || windows.count(r) == 0) continue;
-      const std::vector<DriftWindow>& w = windows.at(r);
-      columns.push_back({c, &w, &worst_window(w)});
+      const auto found = windows.find(find_run(runs, seq, c));
+      if (found == windows.end()) continue;
+      columns.push_back({c, &found->second, &worst_window(found->second)});
     }
     if (columns.empty()) continue;
     std::size_t rows_n = 0;

@@ -78,7 +78,6 @@ HybridUpdater::HybridUpdater(const SensorConfig& sensors, const vio::VioConfig& 
   const int grid_rows = (sd_.camera().height() + grid_cell_px_ - 1) / grid_cell_px_;
   cell_taken_.assign(static_cast<std::size_t>(grid_cols_ * grid_rows), 0);
   targets_.reserve(cell_taken_.size());
-  oldest_first_ = config_.cell_choice == "oldest";
 }
 
 CameraPose HybridUpdater::camera_pose(const lio::State& state) const {
@@ -164,7 +163,7 @@ void HybridUpdater::select_targets(std::span<const vio::PatchTarget> in_view, co
   for (int i = 0; i < static_cast<int>(correspondences_.size()); ++i) {
     if (corr_inlier_[static_cast<std::size_t>(i)] != 0) order_.push_back(i);
   }
-  if (oldest_first_) {
+  if (config_.cell_choice == "oldest") {
     const TimeNs now = sd_.stamp();
     order_key_.resize(correspondences_.size());
     for (const int i : order_) {

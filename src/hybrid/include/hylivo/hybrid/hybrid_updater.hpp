@@ -149,7 +149,6 @@ class HybridUpdater : public lio::VisualUpdater {
   std::vector<TimeNs> point_claimed_;  ///< per map point: stamp of the frame whose keypoint took it
   std::vector<int> order_;
   std::vector<TimeNs> order_key_;
-  bool oldest_first_ = false;  ///< hybrid.cell_choice == "oldest"
   vio::SparseDirectResult sd_result_;
   lio::State lidar_prior_;  ///< the state the LiDAR points were placed with (before the camera update)
   HybridFrameInfo info_;
