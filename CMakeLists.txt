@@ -10,6 +10,14 @@ option(HYLIVO_WERROR "Treat warnings as errors on hylivo's own targets" ON)
 option(HYLIVO_BUILD_TESTS "Build the test suite" ON)
 option(HYLIVO_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
 
+# ccache, where installed, makes rebuilds (a second checkout, a changed
+# branch) mostly cache hits; nothing changes where it is absent.
+find_program(HYLIVO_CCACHE ccache)
+if(HYLIVO_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_C_COMPILER_LAUNCHER ${HYLIVO_CCACHE})
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${HYLIVO_CCACHE})
+endif()
+
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(HylivoDependencies)
 include(HylivoTargets)
