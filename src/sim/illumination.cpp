@@ -16,12 +16,18 @@ double window(double t, double a, double b, double edge) {
   return smooth01((t - a) / edge + 1.0) * smooth01((b - t) / edge + 1.0);
 }
 
-bool light_on(const PointLight& l, double t) {
+/// 1 when the light is on, 0 when off, linear within `ramp_s` after a switch
+/// (toggle_s is increasing: build_scenario checks it).
+double light_level(const PointLight& l, double t, double ramp_s) {
   bool on = l.on;
-  for (double s : l.toggle_s) {
-    if (t >= s) on = !on;
+  double level = on ? 1.0 : 0.0;
+  for (std::size_t i = 0; i < l.toggle_s.size() && t >= l.toggle_s[i]; ++i) {
+    on = !on;
+    const double until = i + 1 < l.toggle_s.size() ? std::min(t, l.toggle_s[i + 1]) : t;
+    const double u = ramp_s > 0.0 ? std::clamp((until - l.toggle_s[i]) / ramp_s, 0.0, 1.0) : 1.0;
+    level = on ? level + (1.0 - level) * u : level * (1.0 - u);
   }
-  return on;
+  return level;
 }
 
 }  // namespace
@@ -50,7 +56,8 @@ double Illumination::environment_factor(double t) const {
 double Illumination::global_factor(double t) const {
   double f = 1.0;
   if (config_.low_light > 0.0 && config_.low_light_end_s > config_.low_light_start_s) {
-    const double w = window(t, config_.low_light_start_s, config_.low_light_end_s, 1.0);
+    const double w = window(t, config_.low_light_start_s, config_.low_light_end_s,
+                            std::max(config_.low_light_edge_s, 1e-3));
     f *= std::pow(10.0, -2.0 * config_.low_light * w);
   }
   if (config_.overexposure > 0.0) {
@@ -77,9 +84,10 @@ LightState Illumination::at(double t, const Eigen::Isometry3d& T_world_cam) cons
                               static_cast<float>(std::cos(el) * std::sin(az)), static_cast<float>(std::sin(el)));
   s.sky = static_cast<float>(config_.sky * env * all);
   for (const auto& l : config_.lights) {
-    if (!light_on(l, t)) continue;
+    const double level = light_level(l, t, config_.light_switch_s);
+    if (level <= 0.0) continue;
     s.lights.emplace_back(static_cast<float>(l.position.x()), static_cast<float>(l.position.y()),
-                          static_cast<float>(l.position.z()), static_cast<float>(l.intensity * env * all));
+                          static_cast<float>(l.position.z()), static_cast<float>(l.intensity * level * env * all));
   }
   s.lamp = static_cast<float>(config_.headlamp * all);
   // The lamp sits 5 cm above the lens, pointing along the optical axis.

@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cmath>
 
 #include <fmt/format.h>
@@ -20,7 +21,7 @@ Eigen::Matrix4d make_T(const Eigen::Matrix3d& R, const Eigen::Vector3d& t) {
 
 }  // namespace
 
-std::vector<std::string> scenario_names() { return {"steady", "quad", "cave", "valley"}; }
+std::vector<std::string> scenario_names() { return {"steady", "quad", "cave", "valley", "corridor"}; }
 
 Eigen::Matrix4d default_T_imu_lidar(bool looking_down) {
   Eigen::Matrix3d R = euler_zyx(0.8 * kDeg, -0.6 * kDeg, 0.4 * kDeg);
@@ -46,6 +47,8 @@ SimConfig scenario_defaults(const std::string& name) {
     c = detail::cave_defaults();
   } else if (name == "valley") {
     c = detail::valley_defaults();
+  } else if (name == "corridor") {
+    c = detail::corridor_defaults();
   } else {
     fail(ErrorCode::kUsage, "sim: unknown scenario '{}' (choose one of: {})", name,
          fmt::join(scenario_names(), ", "));
@@ -60,6 +63,15 @@ Scenario build_scenario(const SimConfig& config) {
          config.motion.rest_s);
   }
   if (config.duration_s <= 0.0) fail(ErrorCode::kConfig, "sim: duration_s must be > 0 (got {})", config.duration_s);
+  for (const PointLight& l : config.illumination.lights) {
+    if (!std::is_sorted(l.toggle_s.begin(), l.toggle_s.end())) {
+      fail(ErrorCode::kConfig, "sim: illumination.lights[].toggle_s must be in increasing order");
+    }
+  }
+  if (config.camera.gain_steps.size() % 2 != 0) {
+    fail(ErrorCode::kConfig, "sim: camera.gain_steps must hold [time, gain] pairs (got {} values)",
+         config.camera.gain_steps.size());
+  }
   Scenario s;
   s.config = config;
   s.trajectory.rest_s = config.motion.rest_s;
@@ -72,6 +84,8 @@ Scenario build_scenario(const SimConfig& config) {
     detail::build_cave(s);
   } else if (config.scenario == "valley") {
     detail::build_valley(s);
+  } else if (config.scenario == "corridor") {
+    detail::build_corridor(s);
   } else {
     fail(ErrorCode::kUsage, "sim: unknown scenario '{}' (choose one of: {})", config.scenario,
          fmt::join(scenario_names(), ", "));

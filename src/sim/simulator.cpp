@@ -151,6 +151,10 @@ class SequenceWriter {
     const auto t0 = std::chrono::steady_clock::now();
     const double t_mid = cfg_.camera.offset_s + i / cfg_.camera.rate_hz;
     CameraSimulator& cam = world_.camera();
+    const std::vector<double>& steps = cfg_.camera.gain_steps;
+    for (std::size_t k = 0; k + 1 < steps.size(); k += 2) {
+      if (t_mid >= steps[k]) exposure_.gain = steps[k + 1];
+    }
     const RenderedImage img = cam.render(i, t_mid, exposure_, world_.trajectory());
     if (cfg_.camera.compressed) {
       bag_.write_compressed_image(cfg_.topics.camera, stamp, img.image, "png", "camera");
@@ -241,7 +245,7 @@ SimulationSummary simulate(const SimConfig& config, const std::filesystem::path&
     yaml << "# hylivo run config of a simulated sequence (" << config.scenario << ", seed " << config.seed << ")\n"
          << config::to_yaml(run_config(world.scenario()));  // = pipeline::config_to_yaml
     std::ofstream sim = open_out(out_dir / "sim.yaml");
-    sim << "# " << world.scenario().description << "\n" << config::to_yaml(config);
+    sim << "# " << world.scenario().description << "\n" << config::to_yaml(world.config());
   }
   SimulationSummary sum;
   sum.out_dir = out_dir;

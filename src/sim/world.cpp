@@ -9,15 +9,15 @@ World::World(const SimConfig& config)
     : scenario_(build_scenario(config)), trajectory_(scenario_.trajectory),
       texture_(hash_key(config.seed, static_cast<std::uint64_t>(NoiseStream::kTexture))) {
   caster_ = std::make_unique<RayCaster>(scenario_.mesh);
-  illumination_ = std::make_unique<Illumination>(config.illumination, config.seed, caster_.get());
-  T_imu_lidar_.matrix() = config.lidar.T_imu_lidar;
+  const SimConfig& c = scenario_.config;  // as the scenario completed it
+  illumination_ = std::make_unique<Illumination>(c.illumination, c.seed, caster_.get());
+  T_imu_lidar_.matrix() = c.lidar.T_imu_lidar;
   Eigen::Isometry3d T_cam_lidar;
-  T_cam_lidar.matrix() = config.camera.T_cam_lidar;
+  T_cam_lidar.matrix() = c.camera.T_cam_lidar;
   T_imu_cam_ = T_imu_lidar_ * T_cam_lidar.inverse();
-  lidar_ = std::make_unique<LidarSimulator>(config.lidar, *caster_, config.seed);
-  if (config.camera.enabled) {
-    camera_ = std::make_unique<CameraSimulator>(config.camera, *caster_, texture_, *illumination_, config.seed,
-                                                T_imu_cam_);
+  lidar_ = std::make_unique<LidarSimulator>(c.lidar, *caster_, c.seed);
+  if (c.camera.enabled) {
+    camera_ = std::make_unique<CameraSimulator>(c.camera, *caster_, texture_, *illumination_, c.seed, T_imu_cam_);
   }
   const BodyState s0 = trajectory_.state(0.0);
   const Eigen::Vector3d x = s0.R_world_body.col(0);

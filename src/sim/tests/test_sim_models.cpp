@@ -26,7 +26,7 @@ SimConfig lidar_only(const std::string& scenario, double duration) {
 }
 
 TEST(Trajectory, DerivativesMatchNumericalDifferentiation) {
-  for (const std::string name : {"steady", "quad", "cave", "valley"}) {
+  for (const std::string& name : scenario_names()) {
     const World world(lidar_only(name, 60.0));
     const Trajectory& tr = world.trajectory();
     for (double t : {0.5, 2.7, 3.9, 9.4, 13.9, 31.2}) {
@@ -105,6 +105,37 @@ TEST(Degeneracy, CaveSmoothStretchIsDegenerateAlongTheAxis) {
   EXPECT_GT(std::abs(mid.weakest_direction.x()), 0.99);  // the tunnel axis
   const LidarInformation chamber = info_at(world, 0.0);   // the irregular start chamber
   EXPECT_GT(chamber.position_ratio(), 1e-2);
+}
+
+TEST(Degeneracy, CorridorHasNoInformationAlongItsAxis) {
+  const World world(lidar_only("corridor", 40.0));
+  for (const double x : {0.0, 24.0, 48.0}) {  // start, middle, end of the 40 s walk
+    const LidarInformation info = info_at(world, x);
+    std::printf("corridor x=%.0f: position eigenvalue ratio %.2e (%d points)\n", x, info.position_ratio(), info.points);
+    EXPECT_GT(info.points, 10000);
+    EXPECT_LT(info.position_ratio(), 1e-6) << "x=" << x;  // six exact planes, end walls out of reach
+    EXPECT_GT(std::abs(info.weakest_direction.x()), 0.999);
+  }
+}
+
+TEST(Illumination, CorridorLampsSwitchWithinTheirRamp) {
+  const World world(lidar_only("corridor", 40.0));
+  const SimConfig& c = world.config();
+  ASSERT_FALSE(c.illumination.lights.empty());
+  const Illumination& light = world.illumination();
+  const Eigen::Isometry3d T = world.T_world_imu(0.0);
+  const auto lamp_sum = [&](double t) {
+    double sum = 0.0;
+    for (const auto& l : light.at(t, T).lights) sum += l.w();
+    return sum;
+  };
+  const double on = lamp_sum(7.9);
+  EXPECT_GT(on, 0.0);
+  EXPECT_NEAR(lamp_sum(8.02) / on, 0.5, 1e-6);  // halfway through the 40 ms switch at 8 s
+  EXPECT_EQ(lamp_sum(8.05), 0.0);
+  EXPECT_NEAR(lamp_sum(10.6) / on, 1.0, 1e-9);  // back on after 2.5 s
+  EXPECT_EQ(lamp_sum(20.0), 0.0);               // low light: lamps off
+  EXPECT_EQ(c.camera.gain_steps.size(), 4U);    // gain 16 during the low light
 }
 
 TEST(Degeneracy, SteadyHallIsWellConstrained) {

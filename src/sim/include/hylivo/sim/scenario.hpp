@@ -1,11 +1,14 @@
 #pragma once
-// The four built-in scenarios (geometry, trajectory, sensor set-up and light):
+// The built-in scenarios (geometry, trajectory, sensor set-up and light):
 //   steady  indoor hall, walking, constant good light (the control)
 //   quad    courtyard between facades, fast handheld motion, sun/shade HDR, over-bright bursts
 //   cave    irregular tunnel with long smooth stretches (translation along the axis
 //           unobservable by point-to-plane), headlamp, switching lights, low light
 //   valley  aerial, 20-40 m over hilly and nearly flat terrain, down-looking camera,
 //           Livox-like LiDAR, cloud shadows, brightness ramp
+//   corridor straight corridor of six exact planes (no point-to-plane information
+//           along its axis), rich texture, headlamp, ceiling lamps switching off/on
+//           (×6.5 between two frames), low light
 // Coordinates of a scenario ("scene frame") are arbitrary; the simulator writes
 // the ground truth in the world frame of docs/conventions.md (origin at the
 // start position, yaw of the start pose, z up).
@@ -52,10 +55,13 @@ SimConfig steady_defaults();
 SimConfig quad_defaults();
 SimConfig cave_defaults();
 SimConfig valley_defaults();
+SimConfig corridor_defaults();
 void build_steady(Scenario& s);
 void build_quad(Scenario& s);
 void build_cave(Scenario& s);
 void build_valley(Scenario& s);
+/// May complete s.config (the corridor's lamps follow its length and corridor.* keys).
+void build_corridor(Scenario& s);
 }  // namespace detail
 
 }  // namespace hylivo::sim

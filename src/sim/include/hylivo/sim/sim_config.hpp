@@ -120,6 +120,7 @@ struct CameraSimConfig {
   double response_gamma = 1.0;       ///< response curve out = in^gamma (1: linear)
   int max_subexposures = 5;          ///< motion blur: sub-exposures along the trajectory
   double blur_step_px = 1.5;         ///< image motion per sub-exposure
+  std::vector<double> gain_steps;    ///< [t0, g0, t1, g1, ...]: gain g_i from time t_i on (fixed, no AE gain)
 };
 template <class V>
 void fields(V& v, CameraSimConfig& c) {
@@ -152,6 +153,7 @@ void fields(V& v, CameraSimConfig& c) {
   v("response_gamma", c.response_gamma, "camera response curve exponent (1 linear)");
   v("max_subexposures", c.max_subexposures, "motion blur: most sub-exposures per image");
   v("blur_step_px", c.blur_step_px, "motion blur: image motion (px) per sub-exposure");
+  v("gain_steps", c.gain_steps, "scheduled analogue gain: [t0, g0, t1, g1, ...], gain g_i from t_i (s) on");
 }
 
 /// A light fixed in the world; `toggle_s` lists the times it switches on/off.
@@ -179,12 +181,14 @@ struct IlluminationConfig {
   double headlamp = 0.0;            ///< headlamp irradiance at 1 m on its axis
   double headlamp_cone_deg = 35.0;  ///< half angle
   std::vector<PointLight> lights;
+  double light_switch_s = 0.0;      ///< duration of a world light's switch (linear ramp; 0: instant)
   double ramp = 0.0;                ///< severity of a global sunset-like ramp (0 off, 1: to 5%)
   double ramp_start_s = 0.0, ramp_end_s = 0.0;
   double switches = 0.0;            ///< severity of sudden global switches (1: 90% darker)
   std::vector<double> switch_s;     ///< times of the sudden switches (alternating dark / bright)
   double low_light = 0.0;           ///< severity of a low-light section (1: 1% of the light)
   double low_light_start_s = 0.0, low_light_end_s = 0.0;
+  double low_light_edge_s = 1.0;    ///< fade in/out of the low-light section
   double overexposure = 0.0;        ///< severity of over-bright bursts (1: 8x brighter)
   std::vector<double> overexposure_s;  ///< start, end pairs (s)
   double clouds = 0.0;              ///< severity of moving cloud shadows on the sun (1: 85% blocked)
@@ -202,6 +206,7 @@ void fields(V& v, IlluminationConfig& c) {
   v("headlamp", c.headlamp, "headlamp irradiance at 1 m (carried with the camera)");
   v("headlamp_cone_deg", c.headlamp_cone_deg, "headlamp cone half angle (deg)");
   v("lights", c.lights, "lights fixed in the world");
+  v("light_switch_s", c.light_switch_s, "duration of a world light's switch on/off (s, linear ramp)");
   v("ramp", c.ramp, "severity of a global brightness ramp (0 off, 1 down to 5%)");
   v("ramp_start_s", c.ramp_start_s, "ramp start (s)");
   v("ramp_end_s", c.ramp_end_s, "ramp end (s)");
@@ -210,11 +215,35 @@ void fields(V& v, IlluminationConfig& c) {
   v("low_light", c.low_light, "severity of the low-light section (1: 1% of the light)");
   v("low_light_start_s", c.low_light_start_s, "low-light start (s)");
   v("low_light_end_s", c.low_light_end_s, "low-light end (s)");
+  v("low_light_edge_s", c.low_light_edge_s, "low-light fade in/out time (s)");
   v("overexposure", c.overexposure, "severity of over-bright bursts (1: 8x)");
   v("overexposure_s", c.overexposure_s, "burst start/end pairs (s)");
   v("clouds", c.clouds, "severity of moving cloud shadows (1: 85% of the sun blocked)");
   v("cloud_scale_m", c.cloud_scale_m, "cloud size (m)");
   v("wind_mps", c.wind_mps, "cloud drift speed (m/s)");
+}
+
+/// The `corridor` scenario's lamps and layout (other scenarios ignore these keys).
+struct CorridorConfig {
+  std::vector<double> lamps_off_s = {8.0, 13.0, 26.0, 31.0, 34.5};  ///< the ceiling lamps switch off
+  std::vector<double> lamps_dark_s = {2.5, 1.2, 1.5, 0.6, 2.3};     ///< ... and back on this much later
+  double switch_factor = 6.5;     ///< mean image brightness, lamps on / lamps off (headlamp only)
+  double low_light_gain = 16.0;   ///< camera gain in the low-light section (illumination.low_light_*)
+  double lamp_spacing_m = 4.0;
+  double width_m = 3.0;
+  double height_m = 3.0;
+  double end_clearance_m = 58.0;  ///< end walls at least this far from the path (beyond the LiDAR's reach)
+};
+template <class V>
+void fields(V& v, CorridorConfig& c) {
+  v("lamps_off_s", c.lamps_off_s, "corridor: times (s) the ceiling lamps switch off");
+  v("lamps_dark_s", c.lamps_dark_s, "corridor: how long (s) each switch-off lasts");
+  v("switch_factor", c.switch_factor, "corridor: image brightness lamps on / off (the headlamp stays on)");
+  v("low_light_gain", c.low_light_gain, "corridor: camera gain during illumination.low_light_start_s..end_s");
+  v("lamp_spacing_m", c.lamp_spacing_m, "corridor: distance between ceiling lamps (m)");
+  v("width_m", c.width_m, "corridor: width (m)");
+  v("height_m", c.height_m, "corridor: height (m)");
+  v("end_clearance_m", c.end_clearance_m, "corridor: end walls at least this far from the path (m)");
 }
 
 struct SimConfig {
@@ -228,10 +257,11 @@ struct SimConfig {
   LidarSimConfig lidar;
   CameraSimConfig camera;
   IlluminationConfig illumination;
+  CorridorConfig corridor;
 };
 template <class V>
 void fields(V& v, SimConfig& c) {
-  v("scenario", c.scenario, "steady, quad, cave or valley");
+  v("scenario", c.scenario, "steady, quad, cave, valley or corridor");
   v("seed", c.seed, "random seed (textures, noise)");
   v("duration_s", c.duration_s, "sequence length (s)");
   v("compression", c.compression, "bag compression: none, lz4 or bz2");
@@ -241,6 +271,7 @@ void fields(V& v, SimConfig& c) {
   v("lidar", c.lidar, "");
   v("camera", c.camera, "");
   v("illumination", c.illumination, "");
+  v("corridor", c.corridor, "");
 }
 
 }  // namespace hylivo::sim
