@@ -226,6 +226,44 @@ bool SparseDirectUpdater::reset_exposure_on_jump(std::span<const PatchTarget> ta
   return true;
 }
 
+bool SparseDirectUpdater::follow_exposure_step(std::span<const PatchTarget> targets, lio::State& state) {
+  constexpr std::size_t kMinCommon = 20;
+  constexpr float kDarkest = 2.F;  // a mean below 2 grey levels says nothing
+  log_ratios_.clear();
+  const cv::Mat& img = pyramid_.level(0);
+  for (const PatchTarget& t : targets) {
+    if (!can_sample(img, t.px.x(), t.px.y(), kPatchHalf + 0.5)) continue;
+    float sum = 0.F;
+    for (int y = 0; y < kPatchSize; ++y) {
+      for (int x = 0; x < kPatchSize; ++x) sum += interpolate(img, t.px.x() + patch_offset(x), t.px.y() + patch_offset(y));
+    }
+    const float mean = sum / static_cast<float>(kPatchArea);
+    VisualPoint& p = map_.point(t.point);
+    if (p.mean_frame == frame_ - 1 && p.last_mean > kDarkest && mean > kDarkest) {
+      log_ratios_.push_back(std::log(static_cast<double>(p.last_mean) / mean));
+    }
+    p.last_mean = mean;
+    p.mean_frame = frame_;
+  }
+  const std::size_t n = log_ratios_.size();
+  if (!(config_.exposure_step > 1.0) || n < kMinCommon || !(state.inv_exposure > 0.0)) return false;
+  const auto mid = log_ratios_.begin() + static_cast<std::ptrdiff_t>(n / 2);
+  std::nth_element(log_ratios_.begin(), mid, log_ratios_.end());
+  const double step = *mid;
+  for (double& r : log_ratios_) r = std::abs(r - step);
+  std::nth_element(log_ratios_.begin(), mid, log_ratios_.end());
+  const double spread = 1.4826 * *mid;                              // of one point (MAD)
+  const double variance = 1.57 * spread * spread / static_cast<double>(n);  // of the median
+  if (std::abs(step) < std::log(config_.exposure_step) || step * step < 16.0 * variance) return false;
+  const double f = std::exp(step);
+  step_scale_ *= f;
+  state.inv_exposure *= f;
+  state.P.row(lio::kExp) *= f;
+  state.P.col(lio::kExp) *= f;
+  state.P(lio::kExp, lio::kExp) += state.inv_exposure * state.inv_exposure * variance;
+  return true;
+}
+
 std::span<const PatchTarget> SparseDirectUpdater::retrieve(const lio::LidarFrameContext& lidar,
                                                           lio::State& state) {
   rejected_ = 0;
@@ -238,7 +276,10 @@ std::span<const PatchTarget> SparseDirectUpdater::retrieve(const lio::LidarFrame
     PatchTarget& t = targets_.emplace_back();
     if (!make_target(idx, state, t) || occluded(t.px, t.depth)) targets_.pop_back();
   }
-  if (config_.exposure_estimation) reset_exposure_on_jump(targets_, config_.exposure_reset_sigma, state);
+  if (config_.exposure_estimation) {
+    follow_exposure_step(targets_, state);
+    reset_exposure_on_jump(targets_, config_.exposure_reset_sigma, state);
+  }
   const double max_error = error_gate();
   const auto passing = [&](double tau) {
     std::size_t n = 0;

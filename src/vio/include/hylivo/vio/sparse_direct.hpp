@@ -62,6 +62,11 @@ class SparseDirectUpdater : public lio::VisualUpdater {
   /// The median over targets of log(τ_ref·Σ ref / Σ cur) and the variance of that median; false with
   /// fewer than 20 usable targets.
   bool measure_exposure(std::span<const PatchTarget> targets, double& log_tau, double& variance);
+  /// vio.exposure_step: the global brightness change since the previous frame, the median over `targets`
+  /// whose map point was a candidate there too of log(mean grey then / now); when it exceeds log(exposure_step)
+  /// and 4 sigmas, τ is multiplied by its exponential (P's τ row and column with it, plus the measurement's
+  /// variance). Records every target's mean grey for the next frame. Returns true on a step.
+  bool follow_exposure_step(std::span<const PatchTarget> targets, lio::State& state);
   /// computeJacobianAndUpdateEKF on `targets`, coarse to fine, through lio::iterated_update.
   SparseDirectResult update_on(std::span<const PatchTarget> targets, lio::State& state);
   /// generateVisualMapPoints: best Shi-Tomasi LiDAR plane point in each empty cell. The LiDAR points are
@@ -113,7 +118,7 @@ class SparseDirectUpdater : public lio::VisualUpdater {
   void refine_normal(VisualPoint& p, const lio::LidarFrameContext& lidar) const;
   void score_observations(VisualPoint& p);
 
-  std::vector<double> log_ratios_;  ///< reset_exposure_on_jump() scratch
+  std::vector<double> log_ratios_;  ///< reset_exposure_on_jump() / follow_exposure_step() scratch
   std::vector<double> ages_;        ///< median_age_s() scratch
   VioConfig config_;
   Camera camera_;
@@ -139,6 +144,7 @@ class SparseDirectUpdater : public lio::VisualUpdater {
   std::vector<int> refresh_;
   std::vector<float> scratch_;
   int rejected_ = 0;
+  double step_scale_ = 1.0;  ///< product of the brightness steps followed (> 1: darker than before them)
   int raw_width_ = 0, raw_height_ = 0;  ///< image size before calibration.scale
   PatchBrightness brightness_ = PatchBrightness::kGlobal;
 };

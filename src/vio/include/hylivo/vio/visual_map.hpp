@@ -55,6 +55,8 @@ struct VisualPoint {
   int reference = -1;           ///< index of the reference observation (-1: not scored yet)
   std::int64_t last_seen = 0;   ///< frame counter when it was last used or created
   std::uint64_t voxel = 0;
+  float last_mean = 0.F;            ///< mean grey level of its patch in frame `mean_frame` (exposure steps)
+  std::int64_t mean_frame = -1;
   bool alive = false;
 
   /// Stamp of the oldest observation the point keeps (`now` when it has none).
