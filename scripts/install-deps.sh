@@ -1,16 +1,22 @@
 #!/usr/bin/env bash
 # Installs (or, with --check, lists) the Debian packages hylivo needs.
-#   scripts/install-deps.sh          install what is missing (needs root)
-#   scripts/install-deps.sh --check  print the missing packages, exit 1 if any
+#   scripts/install-deps.sh [LIST...]          install what is missing (needs root)
+#   scripts/install-deps.sh --check [LIST...]  print the missing packages, exit 1 if any
+# LIST: package lists, one name a line (default: deps/debian-packages.txt; optional
+# ones for a single command are in deps/optional/).
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
-mapfile -t wanted < <(grep -v -E '^\s*(#|$)' "$here/deps/debian-packages.txt")
+check=0
+if [[ "${1:-}" == "--check" ]]; then check=1; shift; fi
+lists=("$@")
+((${#lists[@]} > 0)) || lists=("$here/deps/debian-packages.txt")
+mapfile -t wanted < <(cat "${lists[@]}" | grep -v -E '^\s*(#|$)')
 missing=()
 for p in "${wanted[@]}"; do
   status=$(dpkg-query -W -f='${db:Status-Status}' "$p" 2>/dev/null || true)
   [[ "$status" == "installed" ]] || missing+=("$p")
 done
-if [[ "${1:-}" == "--check" ]]; then
+if ((check)); then
   ((${#missing[@]} == 0)) && exit 0
   printf '%s\n' "${missing[@]}"
   exit 1

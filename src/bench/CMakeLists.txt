@@ -1,6 +1,6 @@
 hylivo_library(bench
   SOURCES plan.cpp subprocess.cpp runner.cpp csv_table.cpp run_record.cpp report_tables.cpp plot_data.cpp exposure_check.cpp drift_windows.cpp
-          report_page.cpp report.cpp benchmark.cpp
+          report_page.cpp report.cpp benchmark.cpp jobs.cpp snakemake.cpp
   PUBLIC_DEPS hylivo::eval hylivo::io nlohmann_json::nlohmann_json
   PRIVATE_DEPS hylivo::config fmt::fmt yaml-cpp)
 
@@ -13,4 +13,13 @@ if(HYLIVO_BUILD_TESTS)
            --out ${CMAKE_CURRENT_BINARY_DIR}/bad_plan)
   set_tests_properties(bench.cli_report_no_runs PROPERTIES PASS_REGULAR_EXPRESSION "hylivo report: error: .*no run folders")
   set_tests_properties(bench.cli_bad_plan PROPERTIES PASS_REGULAR_EXPRESSION "hylivo bench: error: plan file .* not found")
+endif()
+
+# The plan as a Snakemake workflow (workflow/Snakefile) against the built-in runner, and the Slurm
+# profile's dry-run; needs Debian's snakemake (deps/optional/snakemake.txt, installed by ./hylivo test).
+if(HYLIVO_BUILD_TESTS)
+  add_test(NAME bench.snakemake_workflow
+    COMMAND python3 ${PROJECT_SOURCE_DIR}/workflow/tests/test_snakemake.py $<TARGET_FILE:hylivo> ${PROJECT_SOURCE_DIR}
+            ${CMAKE_CURRENT_BINARY_DIR}/snakemake_workflow)
+  set_tests_properties(bench.snakemake_workflow PROPERTIES TIMEOUT 240 LABELS e2e)
 endif()

@@ -11,6 +11,8 @@
 #include <hylivo/common/error.hpp>
 #include <hylivo/io/trajectory_io.hpp>
 
+#include "run_steps.hpp"
+
 namespace hylivo::bench {
 
 void print_progress(const std::string& line) {
@@ -22,13 +24,6 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr int kExitModelMissing = static_cast<int>(ErrorCode::kModelMissing);
-
-struct Prepared {
-  std::vector<std::string> bags;
-  std::string config;
-  std::string groundtruth;  ///< TUM
-  std::string error;        ///< non-empty: preparation failed
-};
 
 std::optional<nlohmann::json> read_json(const fs::path& p) {
   std::ifstream in(p);
@@ -57,17 +52,27 @@ std::string failure_reason(const ProcessResult& r, const fs::path& log) {
   return line.empty() ? fmt::format("exit code {}", r.exit_code) : line;
 }
 
+}  // namespace
+
+namespace detail {
+
+std::vector<std::string> sim_arguments(const Sequence& seq, const fs::path& dir) {
+  std::vector<std::string> args{"sim", "--scenario", seq.spec.scenario, "--seed", std::to_string(seq.spec.seed)};
+  if (seq.spec.duration_s > 0.0) args.insert(args.end(), {"--duration", fmt::format("{:g}", seq.spec.duration_s)});
+  for (const auto& kv : seq.spec.set) args.insert(args.end(), {"--set", kv});
+  args.insert(args.end(), {"--out", dir.string()});
+  return args;
+}
+
 Prepared prepare_simulated(const Sequence& seq, const fs::path& dir, const fs::path& logs, const fs::path& exe,
                            const RunnerOptions& options) {
   Prepared p{{(dir / "sequence.bag").string()}, (dir / "config.yaml").string(), (dir / "groundtruth.tum").string(), ""};
   if (fs::exists(dir / "sequence.json")) return p;
   fs::remove_all(dir);
   fs::create_directories(dir);
-  std::vector<std::string> argv{exe.string(), "sim", "--scenario", seq.spec.scenario, "--seed",
-                                std::to_string(seq.spec.seed)};
-  if (seq.spec.duration_s > 0.0) argv.insert(argv.end(), {"--duration", fmt::format("{:g}", seq.spec.duration_s)});
-  for (const auto& kv : seq.spec.set) argv.insert(argv.end(), {"--set", kv});
-  argv.insert(argv.end(), {"--out", dir.string()});
+  std::vector<std::string> argv{exe.string()};
+  const auto args = sim_arguments(seq, dir);
+  argv.insert(argv.end(), args.begin(), args.end());
   const fs::path log = logs / (seq.spec.name + ".sim.log");
   fs::remove(log);
   if (options.progress) options.progress(fmt::format("simulating {}: {}", seq.spec.name, join_command(argv)));
@@ -157,9 +162,10 @@ RunOutcome run_one(const Sequence& seq, const std::string& configuration, const 
   return o;
 }
 
-}  // namespace
+}  // namespace detail
 
 BenchResult run_plan(const Plan& plan, const fs::path& out, const RunnerOptions& options) {
+  using detail::Prepared;
   const fs::path exe = options.executable.empty() ? self_executable() : options.executable;
   BenchResult result;
   result.runs_dir = out / "runs";
@@ -179,12 +185,12 @@ BenchResult run_plan(const Plan& plan, const fs::path& out, const RunnerOptions&
     for (const auto& configuration : plan.configurations) {
       const fs::path folder = result.runs_dir / seq.spec.name / configuration;
       RunOutcome o{seq.spec.name, configuration, "ok", "", folder, true, 0.0};
-      if (options.force || !finished_ok(folder)) {
+      if (options.force || !detail::finished_ok(folder)) {
         if (!prepared) {
-          prepared = seq.spec.scenario.empty() ? prepare_recorded(seq, seq_dir)
-                                               : prepare_simulated(seq, seq_dir, logs, exe, options);
+          prepared = seq.spec.scenario.empty() ? detail::prepare_recorded(seq, seq_dir)
+                                               : detail::prepare_simulated(seq, seq_dir, logs, exe, options);
         }
-        o = run_one(seq, configuration, *prepared, folder, logs, exe, plan.timeout_s);
+        o = detail::run_one(seq, configuration, *prepared, folder, logs, exe, plan.timeout_s);
       }
       result.runs.push_back(o);
       if (options.progress) {

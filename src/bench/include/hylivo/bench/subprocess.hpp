@@ -21,6 +21,13 @@ struct ProcessResult {
 ProcessResult run_process(const std::vector<std::string>& argv, const std::filesystem::path& log,
                           double timeout_s = 0.0);
 
+/// Runs argv (argv[0] looked up on PATH) with this process's terminal and waits: its exit status, 128 + the
+/// signal that ended it, or 127 when it cannot be started. For tools whose output the user reads (snakemake).
+int run_attached(const std::vector<std::string>& argv);
+
+/// The first executable `name` on PATH; empty when there is none.
+std::filesystem::path find_in_path(const std::string& name);
+
 /// Path of the running executable (/proc/self/exe).
 std::filesystem::path self_executable();
 
