@@ -5,6 +5,7 @@ hylivo_library(bench
   PRIVATE_DEPS hylivo::config fmt::fmt yaml-cpp)
 
 hylivo_test(bench SOURCES tests/test_plan.cpp tests/test_runner.cpp tests/test_report.cpp tests/test_drift_windows.cpp
+  tests/test_jobs.cpp
   DEPS hylivo::bench TIMEOUT 120)
 
 if(HYLIVO_BUILD_TESTS)

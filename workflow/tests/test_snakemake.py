@@ -8,7 +8,8 @@
    the reports' tables are equal (same rows, order aside) but for what is timed (real-time factor, stage
    times, CPU and memory), whose tables must have the same rows.
 2. A second invocation (through `hylivo bench --engine snakemake`) runs nothing.
-3. Deleting one run folder reruns exactly that run (and the report), nothing else.
+3. Deleting one run folder reruns exactly that run (and the report), nothing else; a changed sequence in the
+   plan reruns that sequence and its runs (a dry-run says so), nothing else.
 4. `snakemake --profile workflow/profiles/slurm --dry-run` on the default plan lists every job with its
    Slurm resources (no cluster needed).
 """
@@ -127,6 +128,14 @@ def main():
     check(all(os.path.getmtime(p) == t for p, t in stamps.items() if "cave/sd" not in p), "other runs untouched")
     check(sorted(rows("smk/report/accuracy.csv")) == sorted(rows("builtin/report/accuracy.csv")),
           "the rerun gives the same accuracy table")
+
+    with open("tiny2.yaml", "w") as f:
+        f.write(TINY_PLAN.replace("seed: 1, duration_s: 2", "seed: 1, duration_s: 2.5"))
+    changed = dry_run_jobs(run(snakemake[:4] + ["plan=tiny2.yaml"] + snakemake[5:] + ["--dry-run"], "changed.log"))
+    check([w for w, _ in changed.get("sequence", [])] == ["seq=steady"] and
+          sorted(w for w, _ in changed.get("run", [])) == ["seq=steady, conf=lio", "seq=steady, conf=sd"],
+          f"a changed sequence reruns it and its runs only (dry-run: {changed})")
+    check("Params have changed" in open("changed.log").read(), "the reason given is the changed params")
 
     # 4. the Slurm profile's dry-run on the default plan
     dry = run(["snakemake", "--snakefile", snakefile, "--profile", os.path.join(source, "workflow/profiles/slurm"),
