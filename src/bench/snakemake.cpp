@@ -16,8 +16,10 @@ std::vector<std::string> snakemake_arguments(const Plan& plan, const SnakemakeOp
     fail(ErrorCode::kFileNotFound, "bench: the workflow '{}' is missing; it comes with hylivo's source tree",
          snakefile.string());
   }
+  // Normalised as the Snakefile normalises it, so that --forcerun names its outputs exactly.
+  const fs::path out = options.out.lexically_normal();
   std::vector<std::string> args{"--snakefile", snakefile.string(), "--config", "plan=" + options.plan,
-                                "out=" + options.out.string(), "hylivo=" + options.executable.string()};
+                                "out=" + out.string(), "hylivo=" + options.executable.string()};
   if (!options.profile.empty()) args.insert(args.end(), {"--profile", options.profile});
   if (options.jobs > 0) {
     args.insert(args.end(), {"--cores", std::to_string(options.jobs)});
@@ -27,7 +29,7 @@ std::vector<std::string> snakemake_arguments(const Plan& plan, const SnakemakeOp
   if (options.dry_run) args.emplace_back("--dry-run");
   if (options.force) {
     args.insert(args.end(), {"--forcerun", "run"});
-  } else if (const auto redo = unfinished_runs(plan, options.out); !redo.empty()) {
+  } else if (const auto redo = unfinished_runs(plan, out); !redo.empty()) {
     args.emplace_back("--forcerun");
     for (const auto& folder : redo) args.push_back((folder / "bench.json").string());
   }
