@@ -16,11 +16,15 @@ if(HYLIVO_BUILD_TESTS)
   set_tests_properties(bench.cli_bad_plan PROPERTIES PASS_REGULAR_EXPRESSION "hylivo bench: error: plan file .* not found")
 endif()
 
-# The plan as a Snakemake workflow (workflow/Snakefile) against the built-in runner, and the Slurm
-# profile's dry-run; needs Debian's snakemake (deps/optional/snakemake.txt, installed by ./hylivo test).
+# The plan as a Snakemake workflow (workflow/Snakefile) against the built-in runner, the Slurm profile's
+# dry-run, and the profile through Snakemake's Slurm executor with stand-in sbatch/sacct/srun; needs
+# Debian's snakemake (deps/optional/snakemake.txt, installed by ./hylivo test).
 if(HYLIVO_BUILD_TESTS)
   add_test(NAME bench.snakemake_workflow
     COMMAND python3 ${PROJECT_SOURCE_DIR}/workflow/tests/test_snakemake.py $<TARGET_FILE:hylivo> ${PROJECT_SOURCE_DIR}
             ${CMAKE_CURRENT_BINARY_DIR}/snakemake_workflow)
-  set_tests_properties(bench.snakemake_workflow PROPERTIES TIMEOUT 240 LABELS e2e)
+  add_test(NAME bench.snakemake_slurm_profile
+    COMMAND python3 ${PROJECT_SOURCE_DIR}/workflow/tests/test_snakemake.py $<TARGET_FILE:hylivo> ${PROJECT_SOURCE_DIR}
+            ${CMAKE_CURRENT_BINARY_DIR}/snakemake_slurm slurm)
+  set_tests_properties(bench.snakemake_workflow bench.snakemake_slurm_profile PROPERTIES TIMEOUT 240 LABELS e2e)
 endif()

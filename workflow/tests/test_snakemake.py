@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """The bench plan as a Snakemake workflow (workflow/Snakefile), against the built-in runner.
 
-  test_snakemake.py HYLIVO SOURCE_DIR WORK_DIR
+  test_snakemake.py HYLIVO SOURCE_DIR WORK_DIR          checks 1-4
+  test_snakemake.py HYLIVO SOURCE_DIR WORK_DIR slurm    check 5
 
 1. A tiny plan (2 short simulated sequences x lio, sd) run by `snakemake --cores 2` and by `hylivo bench` (the
    built-in runner, on a copy of the sequences Snakemake simulated: the simulation is most of the time here):
@@ -12,6 +13,9 @@
    plan reruns that sequence and its runs (a dry-run says so), nothing else.
 4. `snakemake --profile workflow/profiles/slurm --dry-run` on the default plan lists every job with its
    Slurm resources (no cluster needed).
+5. The Slurm profile for real through Snakemake's own Slurm executor, with stand-ins for sbatch, sacct and
+   srun (tests/fake_slurm: each job runs here): a plan of one sequence x lio, xfeat_mnn is submitted as
+   four sbatch jobs with the profile's partition, time and memory and the declared cores, and reported.
 """
 import csv
 import os
@@ -23,8 +27,8 @@ import sys
 TINY_PLAN = """name: tiny
 configurations: [lio, sd]
 sequences:
-  - {name: steady, scenario: steady, seed: 1, duration_s: 2}
-  - {name: cave, scenario: cave, seed: 2, duration_s: 2}
+  - {name: steady, scenario: steady, seed: 1, duration_s: 3}
+  - {name: cave, scenario: cave, seed: 2, duration_s: 3}
 """
 # Tables made from trajectories and per-frame values (equal between two runs of the same binary), less
 # their timed columns.
@@ -78,6 +82,41 @@ def dry_run_jobs(text):
     return jobs
 
 
+def slurm_profile(hylivo, source):
+    with open("one.yaml", "w") as f:
+        f.write("name: one\nconfigurations: [lio, xfeat_mnn]\n"
+                "sequences:\n  - {name: steady, scenario: steady, seed: 1, duration_s: 2}\n")
+    env = dict(os.environ, FAKE_SLURM_DIR=os.path.abspath("fake_slurm"), USER=os.environ.get("USER", "tester"),
+               PATH=os.path.join(source, "workflow/tests/fake_slurm") + os.pathsep + os.environ["PATH"])
+    argv = ["snakemake", "--snakefile", os.path.join(source, "workflow", "Snakefile"),
+            "--profile", os.path.join(source, "workflow/profiles/slurm"),
+            "--max-status-checks-per-second", "1",  # the profile's 1 in 30 s suits a cluster, not a test
+            "--config", "plan=one.yaml", "out=slurm", f"hylivo={hylivo}"]
+    with open("slurm.log", "w") as out:
+        r = subprocess.run(argv, stdout=out, stderr=subprocess.STDOUT, env=env)
+    if not check(r.returncode == 0, f"snakemake with the Slurm profile exited with {r.returncode} (slurm.log)"):
+        print(open("slurm.log").read()[-4000:])
+        return
+    submissions = open("fake_slurm/submissions.txt").read().splitlines()
+    check(len(submissions) == 4, f"4 sbatch jobs (got {len(submissions)})")
+    by_job = {re.search(r"-J (\S+)", s).group(1): s for s in submissions}
+    for name, options in by_job.items():
+        check(" -p main" in options and " -t 60" in options, f"{name}: the profile's partition and time ({options})")
+    expected = {"sequence": ("--mem 2000", "--cpus-per-task=2"), "report": ("--mem 2000", "--cpus-per-task=1")}
+    for name, options in by_job.items():
+        rule = name.split("_")[1]
+        if rule in expected:
+            check(all(o in options for o in expected[rule]), f"{name}: {expected[rule]} ({options})")
+    runs = [s for s in submissions if "--target-jobs 'run:" in s]
+    cores = sorted(re.search(r"--cpus-per-task=(\d+)", s).group(1) + ("x" if "xfeat_mnn" in s else "l")
+                   for s in runs)
+    check(cores == ["1l", "2x"] and all("--mem 4000" in s for s in runs),
+          f"runs: lio on 1 core, xfeat_mnn on 2, the profile's memory ({runs})")
+    table = rows("slurm/report/accuracy.csv")
+    check(["steady", "lio", "ok"] == table[1][:3] and table[2][:2] == ["steady", "xfeat_mnn"],
+          f"the report of the cluster's runs ({table})")
+
+
 def main():
     hylivo, source, work = os.path.realpath(sys.argv[1]), sys.argv[2], sys.argv[3]
     if shutil.which("snakemake") is None:
@@ -86,6 +125,12 @@ def main():
     shutil.rmtree(work, ignore_errors=True)
     os.makedirs(work)
     os.chdir(work)
+    if sys.argv[4:] == ["slurm"]:
+        slurm_profile(hylivo, source)
+        if failures:
+            sys.exit(f"{len(failures)} check(s) failed")
+        print("ok: the Slurm profile submits every job with its resources (stand-in sbatch)")
+        return
     with open("tiny.yaml", "w") as f:
         f.write(TINY_PLAN)
     snakefile = os.path.join(source, "workflow", "Snakefile")
@@ -110,7 +155,9 @@ def main():
         if table in TIMED:
             ra, rb = [r[:1] for r in ra], [r[:1] for r in rb]
         check(ra[0] == rb[0] and sorted(ra[1:]) == sorted(rb[1:]), f"{table}: the same rows from both engines")
-    check(len(rows("smk/report/accuracy.csv")) == 5, "accuracy.csv has a row per run")
+    accuracy = rows("smk/report/accuracy.csv")
+    check(len(accuracy) == 5 and all(r[2] == "ok" and r[3] != "" for r in accuracy[1:]),
+          f"accuracy.csv has an APE per run ({accuracy})")
     check(os.path.exists("smk/report/index.html") and os.path.exists("smk/plan.yaml"), "report and plan.yaml written")
 
     # 2. nothing to do the second time
@@ -130,7 +177,7 @@ def main():
           "the rerun gives the same accuracy table")
 
     with open("tiny2.yaml", "w") as f:
-        f.write(TINY_PLAN.replace("seed: 1, duration_s: 2", "seed: 1, duration_s: 2.5"))
+        f.write(TINY_PLAN.replace("seed: 1, duration_s: 3", "seed: 1, duration_s: 3.5"))
     changed = dry_run_jobs(run(snakemake[:4] + ["plan=tiny2.yaml"] + snakemake[5:] + ["--dry-run"], "changed.log"))
     check([w for w, _ in changed.get("sequence", [])] == ["seq=steady"] and
           sorted(w for w, _ in changed.get("run", [])) == ["seq=steady, conf=lio", "seq=steady, conf=sd"],
