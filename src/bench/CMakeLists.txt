@@ -14,6 +14,10 @@ if(HYLIVO_BUILD_TESTS)
            --out ${CMAKE_CURRENT_BINARY_DIR}/bad_plan)
   set_tests_properties(bench.cli_report_no_runs PROPERTIES PASS_REGULAR_EXPRESSION "hylivo report: error: .*no run folders")
   set_tests_properties(bench.cli_bad_plan PROPERTIES PASS_REGULAR_EXPRESSION "hylivo bench: error: plan file .* not found")
+  add_test(NAME bench.cli_unknown_job COMMAND hylivo bench --plan demo --out ${CMAKE_CURRENT_BINARY_DIR}/no_job
+           --job simulate:steady)
+  set_tests_properties(bench.cli_unknown_job PROPERTIES PASS_REGULAR_EXPRESSION
+                       "hylivo bench: error: bench: unknown job 'simulate:steady' .*--list-jobs")
 endif()
 
 # The plan as a Snakemake workflow (workflow/Snakefile) against the built-in runner, the Slurm profile's
