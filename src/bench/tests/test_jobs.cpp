@@ -117,5 +117,31 @@ TEST_F(BenchJobs, RunsEachJobIntoTheBuiltInRunnersFiles) {
   EXPECT_TRUE(contains(args, "workflow/profiles/slurm"));
 }
 
+TEST_F(BenchJobs, PreparesARecordedSequenceOnceForItsRuns) {
+  const fs::path data = dir_ / "data";
+  fs::create_directories(data);
+  std::ofstream(data / "a.bag") << "bag";
+  std::ofstream(data / "c.yaml") << "name: c\n";
+  {
+    std::ofstream gt(data / "gt.tum");
+    for (int i = 0; i < 50; ++i) gt << 100 + 0.1 * i << " " << 0.1 * i << " 0 0 0 0 0 1\n";
+  }
+  const Plan plan = parse_plan("configurations: [lio]\nsequences:\n  - {name: campus, bags: [" +
+                               (data / "a.bag").string() + "], config: " + (data / "c.yaml").string() +
+                               ", groundtruth: " + (data / "gt.tum").string() + "}\n");
+  const fs::path out = dir_ / "out";
+  run_job(plan, out, "sequence:campus", options_);
+  const auto marker = read_json(out / "sequences/campus/sequence.json");
+  EXPECT_EQ(marker["config"], (data / "c.yaml").string());
+  EXPECT_TRUE(fs::exists(out / "sequences/campus/groundtruth.tum"));
+  run_job(plan, out, "run:campus:lio", options_);
+  const auto bench = read_json(out / "runs/campus/lio/bench.json");
+  EXPECT_EQ(bench["status"], "ok");
+  EXPECT_EQ(bench["groundtruth"], (out / "sequences/campus/groundtruth.tum").string());
+  EXPECT_NE(bench["command"].get<std::string>().find("--bag " + (data / "a.bag").string()), std::string::npos);
+  fs::remove(data / "a.bag");
+  EXPECT_EQ(error_of(plan, dir_ / "out2", "sequence:campus"), ErrorCode::kFileNotFound);
+}
+
 }  // namespace
 }  // namespace hylivo::bench
