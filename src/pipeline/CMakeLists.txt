@@ -4,3 +4,5 @@ hylivo_library(pipeline
   PRIVATE_DEPS TBB::tbb)
 
 hylivo_test(odometry SOURCES tests/test_odometry.cpp DEPS hylivo::pipeline hylivo::lio_testing TIMEOUT 120)
+hylivo_test(light_switch SOURCES tests/test_light_switch.cpp DEPS hylivo::pipeline hylivo::sim hylivo::io
+  LABELS e2e TIMEOUT 300)

@@ -58,14 +58,10 @@ int SparseDirectUpdater::generate(const lio::LidarFrameContext& lidar, const lio
       cell_lidar_[c] = static_cast<int>(i);
     }
   }
-  // The corner score is in grey levels²: after the light stepped down by a factor f, a surface's
-  // gradients are f times weaker, so the threshold follows (never above the configured one).
-  const double dark = config_.exposure_step_rescale ? std::max(step_scale_, 1.0) : 1.0;
-  const auto min_score = static_cast<float>(config_.min_shi_tomasi / (dark * dark));
   int added = 0;
   for (std::size_t c = 0; c < cell_lidar_.size(); ++c) {
     const int i = cell_lidar_[c];
-    if (i < 0 || cell_score_[c] < min_score) continue;
+    if (i < 0 || cell_score_[c] < config_.min_shi_tomasi) continue;
     const auto k = static_cast<std::size_t>(i);
     if (add_map_point(moved * points[k], moved.R * (*lidar.normals_world)[k], state) >= 0) {
       cell_occupied_[c] = 1;

@@ -171,12 +171,9 @@ struct LevelModel {
 SparseDirectResult SparseDirectUpdater::update_on(std::span<const PatchTarget> targets, lio::State& state) {
   SparseDirectResult result;
   if (targets.empty()) return result;
-  // img_point_cov is the noise of a grey level; after the light stepped down by a factor f (followed by τ),
-  // τ·I carries f times the sensor's noise.
-  const double dark = config_.exposure_step_rescale ? std::max(step_scale_, 1.0) : 1.0;
   LevelModel ctx{&camera_, &pyramid_, &extrinsics_, targets,
-                 PhotometricOptions{config_.img_point_cov * config_.patch_variance_scale * dark * dark,
-                                    config_.exposure_estimation, brightness_}};
+                 PhotometricOptions{config_.img_point_cov * config_.patch_variance_scale, config_.exposure_estimation,
+                                    brightness_}};
   LevelModel* model_ctx = &ctx;
   const lio::MeasurementModel model = [model_ctx](const lio::State& x, lio::NormalEquations& eq) {
     model_ctx->used = accumulate_level(*model_ctx->camera, *model_ctx->pyramid, *model_ctx->extrinsics,

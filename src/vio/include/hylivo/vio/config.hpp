@@ -38,10 +38,6 @@ struct VioConfig {
   /// walk does not follow. Frame to frame, a lamp carried with the camera changes the patches' brightness
   /// little, so this does not chase the light a headlamp moves. 0: off (FAST-LIVO2).
   double exposure_step = 1.5;
-  /// After brightness steps that darkened the image by f overall, new map points need a corner score of
-  /// min_shi_tomasi / f² and the photometric noise is img_point_cov · f² (grey levels are f times weaker
-  /// against the same sensor noise). false: both stay as configured.
-  bool exposure_step_rescale = false;
   /// Brightness model of a patch beyond the global inverse exposure: "global" (FAST-LIVO2), "gain"
   /// (a per-patch gain: the light falling on the surface changed), "affine" (gain and offset) or "ramp"
   /// (affine with the gain varying linearly across the patch: a lamp carried with the camera).
@@ -87,9 +83,6 @@ void fields(V& v, VioConfig& c) {
   v("exposure_step", c.exposure_step,
     "a global brightness change between consecutive frames above this ratio (measured on the map points seen in "
     "both) multiplies the inverse exposure before the patch gate (a light switch, an exposure step); 0: off");
-  v("exposure_step_rescale", c.exposure_step_rescale,
-    "after brightness steps that darkened the image f times, new map points need min_shi_tomasi/f² and the "
-    "photometric noise is img_point_cov·f²");
   v("patch_brightness", c.patch_brightness,
     "brightness of a patch beyond the global exposure: global (FAST-LIVO2), gain (per-patch gain, eliminated) "
     "affine (per-patch gain and offset) or ramp (affine with a linear gain ramp across the patch: a lamp on the "
