@@ -1,5 +1,6 @@
 hylivo_library(glue
   SOURCES
+    kernels.cpp
     lightglue.cpp
     lightglue_head.cpp
     lightglue_weights.cpp

@@ -38,7 +38,18 @@ void keep_rows(MRef m, const std::vector<int>& keep) {
 }  // namespace
 
 LightGlue::LightGlue(LightGlueWeights weights, LightGlueOptions options)
-    : weights_(std::move(weights)), options_(options) {}
+    : weights_(std::move(weights)), options_(options) {
+  if (weights_.input_proj) prepare_linear(*weights_.input_proj);
+  for (LightGlueLayerWeights& l : weights_.layers) {
+    for (Linear* p : {&l.self_qkv, &l.self_out, &l.self_ffn.in, &l.self_ffn.out, &l.cross_qk, &l.cross_v,
+                      &l.cross_out, &l.cross_ffn.in, &l.cross_ffn.out}) {
+      prepare_linear(*p);
+    }
+  }
+  for (auto& a : weights_.assignment) {
+    if (a) prepare_linear(a->final_proj);
+  }
+}
 
 void LightGlue::prepare(const GlueImage& image, int index) {
   const Eigen::Index n = image.keypoints.rows();

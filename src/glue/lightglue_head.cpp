@@ -4,27 +4,30 @@
 
 #include <hylivo/glue/lightglue.hpp>
 
+#include "kernels.hpp"
+
 namespace hylivo::glue {
 
 namespace {
 
+constexpr Eigen::Index kPad = 32;  // keys of the similarity GEMM padded to whole register tiles
+
 // lse(row) for every row of s.
-void logsumexp_rows(const CRef& s, Eigen::Map<Eigen::VectorXf> out) {
+void logsumexp_rows(const CRef& s, Eigen::Map<Eigen::VectorXf> out, Eigen::Map<Eigen::VectorXf> max) {
   parallel_chunks(s.rows(), 64, [&](Eigen::Index begin, Eigen::Index end) {
-    for (Eigen::Index r = begin; r < end; ++r) {
-      const float mx = s.row(r).maxCoeff();
-      out(r) = mx + std::log((s.row(r).array() - mx).exp().sum());
-    }
+    kernels::row_max_sumexp(s.data() + begin * s.outerStride(), end - begin, s.cols(), s.outerStride(),
+                            max.data() + begin, out.data() + begin);
+    for (Eigen::Index r = begin; r < end; ++r) out(r) = max(r) + std::log(out(r));
   });
 }
 
-// lse(column) for every column of s (row-major: accumulate rows).
+// lse(column) for every column of s, in fixed column blocks.
 void logsumexp_cols(const CRef& s, Eigen::Map<Eigen::VectorXf> out, Eigen::Map<Eigen::VectorXf> max) {
-  max = s.row(0).transpose();
-  for (Eigen::Index r = 1; r < s.rows(); ++r) max = max.cwiseMax(s.row(r).transpose());
-  out.setZero();
-  for (Eigen::Index r = 0; r < s.rows(); ++r) out.array() += (s.row(r).transpose().array() - max.array()).exp();
-  out.array() = max.array() + out.array().log();
+  parallel_chunks(s.cols(), 256, [&](Eigen::Index begin, Eigen::Index end) {
+    kernels::col_max_sumexp(s.data() + begin, s.rows(), end - begin, s.outerStride(), max.data() + begin,
+                            out.data() + begin);
+    for (Eigen::Index j = begin; j < end; ++j) out(j) = max(j) + std::log(out(j));
+  });
 }
 
 }  // namespace
@@ -42,10 +45,16 @@ void LightGlue::assign(const AssignmentWeights& head) {
   md1 *= scale;
   const Eigen::Index m = i0.count;
   const Eigen::Index n = i1.count;
-  MapRM sim = similarity_.view(m, n);
+  const Eigen::Index n_pad = (n + kPad - 1) / kPad * kPad;
+  MapRM md1_t = keys_t_.view(d, n_pad);
+  md1_t.leftCols(n) = md1.transpose();
+  md1_t.rightCols(n_pad - n).setZero();
+  MapRM sim_padded = similarity_.view(m, n_pad);
   parallel_chunks(m, 128, [&](Eigen::Index begin, Eigen::Index end) {
-    sim.middleRows(begin, end - begin).noalias() = md0.middleRows(begin, end - begin) * md1.transpose();
+    kernels::gemm(end - begin, n_pad, d, md0.data() + begin * d, d, md1_t.data(), n_pad,
+                  sim_padded.data() + begin * n_pad, n_pad, nullptr);
   });
+  const auto sim = sim_padded.leftCols(n);
   auto z0 = z0_.vec(m);
   auto z1 = z1_.vec(n);
   auto lse_rows = lse_rows_.vec(m);
@@ -54,7 +63,7 @@ void LightGlue::assign(const AssignmentWeights& head) {
   const MapRM x1 = i1.x.view(n, d);
   for (Eigen::Index r = 0; r < m; ++r) z0(r) = x0.row(r).dot(head.matchability.weight.row(0)) + head.matchability.bias(0);
   for (Eigen::Index r = 0; r < n; ++r) z1(r) = x1.row(r).dot(head.matchability.weight.row(0)) + head.matchability.bias(0);
-  logsumexp_rows(sim, lse_rows);
+  logsumexp_rows(sim, lse_rows, row_max_.vec(m));
   logsumexp_cols(sim, lse_cols, col_max_.vec(n));
   // Per-column constant: logsigmoid(z1_j) - lse_col_j; per row: logsigmoid(z0_i) - lse_row_i.
   for (Eigen::Index j = 0; j < n; ++j) lse_cols(j) = log_sigmoid(z1(j)) - lse_cols(j);
@@ -117,7 +126,7 @@ void LightGlue::finish(const AssignmentWeights& head, bool pruning, int executed
 
 std::size_t LightGlue::workspace_bytes() const {
   std::size_t total = qkv_.capacity_bytes() + similarity_.capacity_bytes() + la_.capacity_bytes() +
-                      attention_.capacity_bytes();
+                      attention_.capacity_bytes() + keys_t_.capacity_bytes();
   for (const Image& img : images_) {
     for (const Buffer* b : {&img.x, &img.cos, &img.sin, &img.a, &img.v, &img.context, &img.cat, &img.hidden,
                             &img.projected, &img.token}) {

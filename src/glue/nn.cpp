@@ -4,6 +4,8 @@
 
 #include <unsupported/Eigen/SpecialFunctions>
 
+#include "kernels.hpp"
+
 namespace hylivo::glue {
 
 namespace {
@@ -22,7 +24,17 @@ Eigen::Map<Eigen::VectorXf> Buffer::vec(Eigen::Index size) {
   return {data_.data(), size};
 }
 
+void prepare_linear(Linear& layer) { layer.weight_t = layer.weight.transpose(); }
+
 void linear(const Linear& layer, const CRef& x, MRef y) {
+  if (layer.weight_t.rows() == layer.in() && layer.weight_t.cols() == layer.out()) {
+    parallel_chunks(x.rows(), kRowChunk, [&](Eigen::Index begin, Eigen::Index end) {
+      kernels::gemm(end - begin, layer.out(), layer.in(), x.data() + begin * x.outerStride(), x.outerStride(),
+                    layer.weight_t.data(), layer.out(), y.data() + begin * y.outerStride(), y.outerStride(),
+                    layer.bias.data());
+    });
+    return;
+  }
   parallel_chunks(x.rows(), kRowChunk, [&](Eigen::Index begin, Eigen::Index end) {
     auto out = y.middleRows(begin, end - begin);
     out.noalias() = x.middleRows(begin, end - begin) * layer.weight.transpose();
@@ -50,10 +62,8 @@ void channel_affine(MRef x, const ChannelAffine& affine) {
 }
 
 void gelu_erf(MRef x) {
-  const float inv_sqrt2 = static_cast<float>(1.0 / std::sqrt(2.0));
   parallel_chunks(x.rows(), kRowChunk, [&](Eigen::Index begin, Eigen::Index end) {
-    auto block = x.middleRows(begin, end - begin).array();
-    block = 0.5F * block * (1.F + (block * inv_sqrt2).erf());
+    kernels::gelu_rows(x.data() + begin * x.outerStride(), end - begin, x.cols(), x.outerStride());
   });
 }
 
@@ -75,17 +85,35 @@ void Attention::run(const CRef& q, const CRef& k, const CRef& v, int heads, floa
   const Eigen::Index m = q.rows();
   const Eigen::Index n = k.rows();
   const Eigen::Index d = q.cols() / heads;
+  if (m == 0) return;
+  if (n == 0) {
+    out.setZero();
+    return;
+  }
   const Eigen::Index chunks = (m + kAttentionChunk - 1) / kAttentionChunk;
-  MapRM scores = scores_.view(heads * chunks * kAttentionChunk, n);
-  // One task per (head, query chunk); each owns its rows of `scores`.
+  // Keys transposed [heads * d, n_pad] (zero padding to whole register tiles),
+  // so that both products are plain row-major GEMMs.
+  constexpr Eigen::Index kPad = 32;
+  const Eigen::Index n_pad = (n + kPad - 1) / kPad * kPad;
+  MapRM keys_t = keys_t_.view(heads * d, n_pad);
+  keys_t.leftCols(n) = k.transpose();
+  keys_t.rightCols(n_pad - n).setZero();
+  MapRM scores = scores_.view(heads * chunks * kAttentionChunk, n_pad);
+  auto sums = sums_.vec(heads * chunks * kAttentionChunk);
+  // One task per (head, query chunk); each owns its rows of `scores`. The
+  // softmax's division is applied to the d outputs instead of the n weights.
   parallel_chunks(heads * chunks, 1, [&](Eigen::Index task, Eigen::Index /*end*/) {
     const Eigen::Index h = task / chunks;
     const Eigen::Index begin = (task % chunks) * kAttentionChunk;
     const Eigen::Index rows = std::min(kAttentionChunk, m - begin);
-    auto s = scores.middleRows(task * kAttentionChunk, rows);
-    s.noalias() = (q.block(begin, h * d, rows, d) * scale) * k.middleCols(h * d, d).transpose();
-    softmax_rows(s);
-    out.block(begin, h * d, rows, d).noalias() = s * v.middleCols(h * d, d);
+    float* s = scores.data() + task * kAttentionChunk * n_pad;
+    float* sum = sums.data() + task * kAttentionChunk;
+    kernels::gemm(rows, n_pad, d, q.data() + begin * q.outerStride() + h * d, q.outerStride(),
+                  keys_t.data() + h * d * n_pad, n_pad, s, n_pad, nullptr);
+    kernels::exp_rows(s, rows, n, n_pad, scale, sum);
+    auto o = out.block(begin, h * d, rows, d);
+    kernels::gemm(rows, d, n, s, n_pad, v.data() + h * d, v.outerStride(), o.data(), out.outerStride(), nullptr);
+    for (Eigen::Index r = 0; r < rows; ++r) o.row(r) *= 1.F / sum[r];
   });
 }
 

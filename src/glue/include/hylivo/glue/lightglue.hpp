@@ -117,14 +117,14 @@ class LightGlue {
     bool has_token = false;
   };
   Image images_[2];
-  Buffer qkv_, similarity_, la_;
+  Buffer qkv_, similarity_, la_, keys_t_;
   const float* la_data_ = nullptr;
   Eigen::Index la_rows_ = 0;
   Eigen::Index la_cols_ = 0;
   Attention attention_;
   MutualFilter filter_;
   std::vector<int> scratch_rows_;
-  Buffer lse_rows_, lse_cols_, col_max_, z0_, z1_;
+  Buffer lse_rows_, lse_cols_, row_max_, col_max_, z0_, z1_;
 };
 
 }  // namespace hylivo::glue

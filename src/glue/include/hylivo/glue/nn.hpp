@@ -21,6 +21,7 @@ using CRef = Eigen::Ref<const MatrixRM>;
 struct Linear {
   MatrixRM weight;
   Eigen::RowVectorXf bias;
+  MatrixRM weight_t{};  ///< weight^T [in, out] for the fast kernels (prepare_linear); empty: Eigen's product
   [[nodiscard]] Eigen::Index in() const { return weight.cols(); }
   [[nodiscard]] Eigen::Index out() const { return weight.rows(); }
 };
@@ -48,6 +49,8 @@ class Buffer {
 template <class Fn>
 void parallel_chunks(Eigen::Index n, Eigen::Index chunk, const Fn& fn);
 
+/// Fills layer.weight_t (after the weights are final).
+void prepare_linear(Linear& layer);
 /// y = x W^T + b (y must not alias x).
 void linear(const Linear& layer, const CRef& x, MRef y);
 /// LayerNorm over each row (biased variance), then the affine part.
@@ -66,10 +69,12 @@ void softmax_rows(MRef x);
 class Attention {
  public:
   void run(const CRef& q, const CRef& k, const CRef& v, int heads, float scale, MRef out);
-  [[nodiscard]] std::size_t capacity_bytes() const { return scores_.capacity_bytes(); }
+  [[nodiscard]] std::size_t capacity_bytes() const {
+    return scores_.capacity_bytes() + keys_t_.capacity_bytes() + sums_.capacity_bytes();
+  }
 
  private:
-  Buffer scores_;
+  Buffer scores_, keys_t_, sums_;
 };
 
 }  // namespace hylivo::glue
