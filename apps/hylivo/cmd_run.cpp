@@ -157,6 +157,8 @@ void run(const RunOptionsCli& o) {
     stream_options.start_skip_s = cfg.run.start_skip_s;
     stream_options.duration_s = cfg.run.duration_s;
     stream_options.camera = cfg.frontend != pipeline::Frontend::kLio && !cfg.sensors.topics.camera.empty();
+    stream_options.reader.threads = cfg.run.reader_threads;
+    stream_options.reader.window_bytes = static_cast<std::size_t>(std::max(cfg.run.reader_window_mb, 1)) << 20;
     io::SensorStream stream(std::vector<std::filesystem::path>(o.bags.begin(), o.bags.end()), cfg.sensors,
                             stream_options);
     pipeline::Odometry odometry(cfg, folder);

@@ -2,13 +2,16 @@ find_package(BZip2 REQUIRED)
 
 set(HYLIVO_IO_SOURCES
   trajectory_io.cpp geodesy.cpp navsat_enu.cpp message_definitions.cpp ros_serialize.cpp bag_writer.cpp
-  bag_scanner.cpp bag_reader.cpp decode_basic.cpp decode_image.cpp decode_pointcloud2.cpp decode_lidar_packets.cpp
+  bag_scanner.cpp chunk_prefetcher.cpp bag_reader.cpp decode_basic.cpp decode_image.cpp decode_pointcloud2.cpp decode_lidar_packets.cpp
   stream_checks.cpp sensor_stream.cpp bag_info.cpp)
 
 hylivo_library(io
   SOURCES ${HYLIVO_IO_SOURCES}
   PUBLIC_DEPS hylivo::common hylivo_deps::opencv
   PRIVATE_DEPS hylivo_deps::rosbag fmt::fmt BZip2::BZip2)
+
+find_package(Threads REQUIRED)
+target_link_libraries(hylivo_io PRIVATE Threads::Threads)
 
 hylivo_test(io
   SOURCES tests/test_trajectory_io.cpp tests/test_bag_writer.cpp tests/test_decoders.cpp tests/test_sensor_stream.cpp tests/test_bad_input.cpp tests/test_python_bags.cpp tests/test_bag_info.cpp
@@ -24,7 +27,7 @@ if(HYLIVO_BUILD_TESTS)
   set(HYLIVO_SANITIZE -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
   add_library(hylivo_io_asan STATIC ${HYLIVO_IO_SOURCES})
   target_include_directories(hylivo_io_asan PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-  target_link_libraries(hylivo_io_asan PUBLIC hylivo::common hylivo_deps::opencv PRIVATE hylivo_deps::rosbag fmt::fmt BZip2::BZip2)
+  target_link_libraries(hylivo_io_asan PUBLIC hylivo::common hylivo_deps::opencv PRIVATE hylivo_deps::rosbag fmt::fmt BZip2::BZip2 Threads::Threads)
   target_compile_options(hylivo_io_asan PRIVATE ${HYLIVO_SANITIZE} -O1 -g)
   target_link_options(hylivo_io_asan PUBLIC -fsanitize=address,undefined)
   hylivo_warnings(hylivo_io_asan)

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <optional>
 #include <set>
+#include <stdexcept>
 #include <unordered_map>
 
 #include <rosbag/bag.h>
@@ -11,21 +12,39 @@
 #include <hylivo/common/error.hpp>
 
 #include "bag_scanner.hpp"
+#include "chunk_prefetcher.hpp"
 
 namespace hylivo::io {
+
+namespace {
+/// One message of the indexed path, in delivery order.
+struct OrderedMessage {
+  TimeNs time = 0;
+  std::uint32_t chunk = 0;          ///< index into the bag's chunks
+  std::uint32_t offset = 0;         ///< of the message record in the uncompressed chunk
+  std::uint32_t connection_id = 0;  ///< the bag's connection id
+  std::uint32_t slot = 0;           ///< index into connections
+};
+}  // namespace
 
 struct BagReader::Impl {
   std::filesystem::path path;
   std::set<std::string> topics;  ///< empty: all
+  BagReadOptions options;
   std::vector<BagConnection> connections;
   std::vector<std::string> warnings;
   TimeNs begin = 0, end = 0;
-  std::vector<std::uint8_t> buffer;
-  // rosbag path
+  // indexed path: rosbag_storage's order, chunks read by the prefetcher
   rosbag::Bag bag;
-  std::optional<rosbag::View> view;
-  std::optional<rosbag::View::iterator> it;
   std::unordered_map<std::string, std::size_t> by_topic_type;  ///< topic + '\n' + md5 -> connection
+  std::vector<OrderedMessage> order;
+  std::vector<detail::ChunkRecord> chunks;   ///< until the prefetcher starts
+  std::vector<std::uint32_t> sequence;       ///< chunks in the order first needed (until it starts)
+  std::vector<std::uint32_t> sequence_pos;   ///< per chunk: its position in `sequence`
+  std::vector<std::size_t> last_use;         ///< per chunk: index in `order` of its last message
+  std::unique_ptr<detail::ChunkPrefetcher> prefetcher;
+  std::shared_ptr<const detail::ChunkData> current;  ///< chunk of the last message returned
+  std::size_t next_index = 0;
   // recovery path
   std::optional<detail::BagScanner> scanner;
   std::unordered_map<std::uint32_t, std::size_t> by_id;
@@ -33,7 +52,9 @@ struct BagReader::Impl {
   TimeNs last_time = 0;
 
   bool wanted(const std::string& topic) const { return topics.empty() || topics.count(topic) > 0; }
-  void open_rosbag();
+  void open_rosbag(detail::BagIndex& index);
+  void build_order(rosbag::View& view, detail::BagIndex& index);
+  void reset_rosbag();
   void open_recovery(const std::string& why);
   bool next_rosbag(BagMessage& out);
   bool next_recovery(BagMessage& out);
@@ -44,7 +65,7 @@ TimeNs to_ns(const ros::Time& t) { return static_cast<TimeNs>(t.toNSec()); }
 std::string key(const std::string& topic, const std::string& md5) { return topic + '\n' + md5; }
 }  // namespace
 
-void BagReader::Impl::open_rosbag() {
+void BagReader::Impl::open_rosbag(detail::BagIndex& index) {
   bag.open(path.string(), rosbag::bagmode::Read);
   rosbag::View all(bag);
   for (const rosbag::ConnectionInfo* c : all.getConnections()) {
@@ -53,6 +74,7 @@ void BagReader::Impl::open_rosbag() {
     by_topic_type[k] = connections.size();
     connections.push_back({c->topic, c->datatype, c->md5sum, c->msg_def});
   }
+  std::optional<rosbag::View> view;
   if (topics.empty()) {
     view.emplace(bag);
   } else {
@@ -62,7 +84,56 @@ void BagReader::Impl::open_rosbag() {
     begin = to_ns(view->getBeginTime());
     end = to_ns(view->getEndTime());
   }
-  it.emplace(view->begin());
+  build_order(*view, index);
+}
+
+// The view's order (a merge of the per-connection indexes), mapped to where
+// each message is: the k-th message of a connection in the view is the k-th
+// entry of that connection's index. No message data is read here.
+void BagReader::Impl::build_order(rosbag::View& view, detail::BagIndex& index) {
+  std::unordered_map<const void*, std::uint32_t> id_of_header;
+  std::unordered_map<std::uint32_t, std::uint32_t> slot_of_id;
+  for (const rosbag::ConnectionInfo* c : view.getConnections()) {
+    id_of_header[c->header.get()] = c->id;
+    slot_of_id[c->id] = static_cast<std::uint32_t>(by_topic_type.at(key(c->topic, c->md5sum)));
+  }
+  std::unordered_map<std::uint32_t, std::size_t> cursor;
+  order.reserve(view.size());
+  for (const rosbag::MessageInstance& m : view) {
+    const auto id = id_of_header.find(m.getConnectionHeader().get());
+    if (id == id_of_header.end()) throw std::runtime_error("a message of an unknown connection");
+    const auto& entries = index.by_connection[id->second];
+    std::size_t& k = cursor[id->second];
+    if (k >= entries.size() || entries[k].time != to_ns(m.getTime())) {
+      throw std::runtime_error("the index records and the chunk infos disagree");
+    }
+    const detail::IndexEntry& e = entries[k++];
+    order.push_back({e.time, e.chunk, e.offset, id->second, slot_of_id[id->second]});
+  }
+  sequence_pos.assign(index.chunks.size(), 0);
+  last_use.assign(index.chunks.size(), 0);
+  std::vector<bool> seen(index.chunks.size(), false);
+  for (std::size_t i = 0; i < order.size(); ++i) {
+    const std::uint32_t c = order[i].chunk;
+    if (!seen[c]) {
+      seen[c] = true;
+      sequence_pos[c] = static_cast<std::uint32_t>(sequence.size());
+      sequence.push_back(c);
+    }
+    last_use[c] = i;
+  }
+  chunks = std::move(index.chunks);
+}
+
+void BagReader::Impl::reset_rosbag() {
+  connections.clear();
+  by_topic_type.clear();
+  order.clear();
+  chunks.clear();
+  sequence.clear();
+  sequence_pos.clear();
+  last_use.clear();
+  begin = end = 0;
 }
 
 void BagReader::Impl::open_recovery(const std::string& why) {
@@ -90,60 +161,59 @@ void BagReader::Impl::open_recovery(const std::string& why) {
   scanner.emplace(path);
 }
 
-BagReader::BagReader(const std::filesystem::path& path, const std::vector<std::string>& topics)
+BagReader::BagReader(const std::filesystem::path& path, const std::vector<std::string>& topics,
+                     const BagReadOptions& options)
     : impl_(std::make_unique<Impl>()) {
   impl_->path = path;
   impl_->topics.insert(topics.begin(), topics.end());
+  impl_->options = options;
   // Missing file / not a bag: clear errors; a damaged bag never reaches
   // rosbag_storage, which trusts the offsets in the file.
   detail::BagScanner check(path);
-  if (!check.validate()) {
+  detail::BagIndex index;
+  if (!check.validate(&index)) {
     impl_->open_recovery(check.damage().value_or("damaged"));
     return;
   }
   try {
-    impl_->open_rosbag();
-  } catch (const rosbag::BagException& e) {
-    impl_->connections.clear();
-    impl_->by_topic_type.clear();
-    impl_->it.reset();
-    impl_->view.reset();
-    impl_->open_recovery(e.what());
-  } catch (const std::exception& e) {
-    impl_->connections.clear();
-    impl_->by_topic_type.clear();
-    impl_->it.reset();
-    impl_->view.reset();
+    impl_->open_rosbag(index);
+  } catch (const std::exception& e) {  // rosbag::BagException and inconsistencies
+    impl_->reset_rosbag();
     impl_->open_recovery(e.what());
   }
 }
 
-BagReader::~BagReader() = default;
+BagReader::~BagReader() {
+  impl_->current.reset();  // before the prefetcher whose window it counts against
+  impl_->prefetcher.reset();
+}
 
 bool BagReader::Impl::next_rosbag(BagMessage& out) {
-  try {
-    if (*it == view->end()) return false;
-    const rosbag::MessageInstance& m = **it;
-    const auto found = by_topic_type.find(key(m.getTopic(), m.getMD5Sum()));
-    if (found == by_topic_type.end()) {
-      by_topic_type[key(m.getTopic(), m.getMD5Sum())] = connections.size();
-      connections.push_back({m.getTopic(), m.getDataType(), m.getMD5Sum(), m.getMessageDefinition()});
-    }
-    out.connection = &connections[by_topic_type[key(m.getTopic(), m.getMD5Sum())]];
-    out.time = to_ns(m.getTime());
-    last_time = out.time;
-    const std::uint32_t size = m.size();
-    buffer.resize(size);
-    ros::serialization::OStream stream(buffer.data(), size);
-    m.write(stream);
-    out.data = std::span<const std::uint8_t>(buffer.data(), size);
-    ++*it;
-    return true;
-  } catch (const std::exception& e) {
+  if (next_index >= order.size()) return false;
+  if (!prefetcher) {
+    prefetcher = std::make_unique<detail::ChunkPrefetcher>(path, std::move(chunks), std::move(sequence),
+                                                           std::max(options.threads, 0), options.window_bytes);
+  }
+  const OrderedMessage& m = order[next_index];
+  const std::uint32_t pos = sequence_pos[m.chunk];
+  current = prefetcher->get(pos);
+  if (last_use[m.chunk] == next_index) prefetcher->release(pos);
+  std::uint32_t connection = 0;
+  std::string why = current->error;
+  if (why.empty() && detail::message_record(current->bytes, m.offset, connection, out.data, why) &&
+      connection != m.connection_id) {
+    why = fmt::format("message record of connection {} where the index says {}", connection, m.connection_id);
+  }
+  if (!why.empty()) {
     warnings.push_back(fmt::format("bag '{}': damaged data after {:.3f} s ({}); the rest of this bag is skipped",
-                                   path.string(), to_seconds(last_time), e.what()));
+                                   path.string(), to_seconds(last_time), why));
     return false;
   }
+  out.connection = &connections[m.slot];
+  out.time = m.time;
+  last_time = m.time;
+  ++next_index;
+  return true;
 }
 
 bool BagReader::Impl::next_recovery(BagMessage& out) {
@@ -162,7 +232,11 @@ bool BagReader::Impl::next_recovery(BagMessage& out) {
 bool BagReader::next(BagMessage& out) {
   if (impl_->done) return false;
   const bool ok = impl_->scanner ? impl_->next_recovery(out) : impl_->next_rosbag(out);
-  if (!ok) impl_->done = true;
+  if (!ok) {
+    impl_->done = true;
+    impl_->current.reset();
+    impl_->prefetcher.reset();  // stops and joins the threads, frees the window
+  }
   return ok;
 }
 

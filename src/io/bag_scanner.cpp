@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <string_view>
 
 #include <bzlib.h>
 #include <roslz4/lz4s.h>
@@ -64,6 +65,59 @@ bool parse_record_header(std::span<const std::uint8_t> bytes, std::map<std::stri
   return true;
 }
 
+namespace {
+/// The value of field `name` of a record header, without allocating; false when
+/// absent or the header is malformed.
+bool find_field(std::span<const std::uint8_t> header, std::string_view name, std::span<const std::uint8_t>& value) {
+  std::size_t pos = 0;
+  while (pos < header.size()) {
+    if (header.size() - pos < 4) return false;
+    const std::uint32_t len = read_u32(header.data() + pos);
+    pos += 4;
+    if (len > header.size() - pos) return false;
+    const auto* f = reinterpret_cast<const char*>(header.data() + pos);
+    const auto* eq = static_cast<const char*>(std::memchr(f, '=', len));
+    if (eq == nullptr) return false;
+    if (std::string_view(f, static_cast<std::size_t>(eq - f)) == name) {
+      const auto start = static_cast<std::size_t>(eq + 1 - f);
+      value = header.subspan(pos + start, len - start);
+      return true;
+    }
+    pos += len;
+  }
+  return false;
+}
+}  // namespace
+
+bool message_record(std::span<const std::uint8_t> chunk, std::uint32_t offset, std::uint32_t& connection,
+                    std::span<const std::uint8_t>& data, std::string& error) {
+  const std::size_t size = chunk.size();
+  if (offset > size || size - offset < 8) {
+    error = fmt::format("index entry at chunk byte {} is outside the chunk ({} bytes)", offset, size);
+    return false;
+  }
+  const std::uint32_t hlen = read_u32(chunk.data() + offset);
+  if (hlen > size - offset - 8) {
+    error = fmt::format("message record at chunk byte {} has a header running past the chunk", offset);
+    return false;
+  }
+  const std::uint32_t dlen = read_u32(chunk.data() + offset + 4 + hlen);
+  if (dlen > size - offset - 8 - hlen) {
+    error = fmt::format("message record at chunk byte {} has data running past the chunk", offset);
+    return false;
+  }
+  const auto header = chunk.subspan(offset + 4, hlen);
+  std::span<const std::uint8_t> op, conn;
+  if (!find_field(header, "op", op) || op.size() != 1 || op[0] != kOpMessage || !find_field(header, "conn", conn) ||
+      conn.size() != 4) {
+    error = fmt::format("index entry at chunk byte {} does not point at a message record", offset);
+    return false;
+  }
+  connection = read_u32(conn.data());
+  data = chunk.subspan(offset + 8 + hlen, dlen);
+  return true;
+}
+
 BagScanner::BagScanner(const std::filesystem::path& path) : path_(path), in_(path, std::ios::binary) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec) || !in_) {
@@ -87,7 +141,7 @@ void BagScanner::set_damage(std::uint64_t offset, const std::string& what) {
   if (!damage_) damage_ = fmt::format("damaged at byte {} of {}: {}", offset, file_size_, what);
 }
 
-bool BagScanner::read_record(Record& rec, bool read_data) {
+bool BagScanner::read_record(Record& rec, bool read_data, bool read_chunks) {
   rec.offset = pos_;
   if (pos_ == file_size_) return false;
   if (file_size_ - pos_ < 8) {
@@ -117,16 +171,15 @@ bool BagScanner::read_record(Record& rec, bool read_data) {
   }
   const int op = op_of(rec.header);
   rec.data.clear();
-  if (read_data && (op == kOpChunk || op == kOpConnection || op == 0x04)) {
+  rec.data_pos = data_pos;
+  rec.data_len = data_len;
+  if (read_data && ((read_chunks && op == kOpChunk) || op == kOpConnection || op == 0x04)) {
     rec.data.resize(data_len);
     in_.read(reinterpret_cast<char*>(rec.data.data()), data_len);
     if (!in_) {
       set_damage(pos_, "read error");
       return false;
     }
-  } else {
-    rec.data.resize(0);
-    rec.header["__data_len"] = std::to_string(data_len);
   }
   pos_ = data_pos + data_len;
   return true;
@@ -145,22 +198,23 @@ void BagScanner::add_connection(const std::map<std::string, std::string>& header
   connections_.emplace(id, std::move(c));
 }
 
-namespace {
-bool decompress(const std::string& compression, std::vector<std::uint8_t>& src, std::uint32_t size,
-                std::vector<std::uint8_t>& dst, std::string& error) {
+bool decompress_chunk(const std::string& compression, std::span<const std::uint8_t> src, std::uint32_t size,
+                      std::vector<std::uint8_t>& dst, std::string& error) {
   dst.resize(size);
   if (compression == "none") {
     if (src.size() != size) {
       error = "uncompressed chunk size mismatch";
       return false;
     }
-    dst = src;
+    std::copy(src.begin(), src.end(), dst.begin());
     return true;
   }
   unsigned int out_size = size;
   if (compression == "bz2") {
-    const int rc = BZ2_bzBuffToBuffDecompress(reinterpret_cast<char*>(dst.data()), &out_size,
-                                              reinterpret_cast<char*>(src.data()), static_cast<unsigned>(src.size()), 0, 0);
+    // libbz2 and roslz4 take non-const pointers but do not write the source.
+    auto* in = const_cast<char*>(reinterpret_cast<const char*>(src.data()));
+    const int rc = BZ2_bzBuffToBuffDecompress(reinterpret_cast<char*>(dst.data()), &out_size, in,
+                                              static_cast<unsigned>(src.size()), 0, 0);
     if (rc != BZ_OK || out_size != size) {
       error = fmt::format("bz2 chunk does not decompress (error {})", rc);
       return false;
@@ -168,8 +222,9 @@ bool decompress(const std::string& compression, std::vector<std::uint8_t>& src, 
     return true;
   }
   if (compression == "lz4") {
-    const int rc = roslz4_buffToBuffDecompress(reinterpret_cast<char*>(src.data()), static_cast<unsigned>(src.size()),
-                                               reinterpret_cast<char*>(dst.data()), &out_size);
+    auto* in = const_cast<char*>(reinterpret_cast<const char*>(src.data()));
+    const int rc = roslz4_buffToBuffDecompress(in, static_cast<unsigned>(src.size()), reinterpret_cast<char*>(dst.data()),
+                                               &out_size);
     if (rc != ROSLZ4_OK || out_size != size) {
       error = fmt::format("lz4 chunk does not decompress (error {})", rc);
       return false;
@@ -179,11 +234,9 @@ bool decompress(const std::string& compression, std::vector<std::uint8_t>& src, 
   error = fmt::format("unknown chunk compression '{}'", compression);
   return false;
 }
-}  // namespace
 
 bool BagScanner::parse_chunk(const std::vector<std::uint8_t>& chunk, std::uint64_t chunk_offset) {
   std::size_t pos = 0;
-  record_starts_.clear();
   std::map<std::string, std::string> header;
   while (pos < chunk.size()) {
     if (chunk.size() - pos < 8) break;
@@ -201,7 +254,6 @@ bool BagScanner::parse_chunk(const std::vector<std::uint8_t>& chunk, std::uint64
       if (!field_u32(header, "conn", m.connection) || !field_time(header, m.time)) break;
       m.data = data;
       pending_.push_back(m);
-      record_starts_.push_back(static_cast<std::uint32_t>(pos));
     } else {
       break;
     }
@@ -228,7 +280,7 @@ bool BagScanner::load_next_chunk() {
         set_damage(rec.offset, "malformed chunk header");
         return false;
       }
-      if (!decompress(comp->second, rec.data, size, chunk_, error)) {
+      if (!decompress_chunk(comp->second, rec.data, size, chunk_, error)) {
         set_damage(rec.offset, error);
         return false;
       }
@@ -250,47 +302,69 @@ bool BagScanner::next(Message& out) {
   return true;
 }
 
-bool BagScanner::check_index(const Record& rec, const std::vector<std::uint32_t>& message_offsets) {
-  std::uint32_t ver = 0, count = 0;
+bool BagScanner::check_index(const Record& rec, const ChunkRecord& chunk, std::uint32_t chunk_index,
+                             std::vector<std::pair<std::uint32_t, IndexEntry>>& entries) {
+  std::uint32_t ver = 0, count = 0, conn = 0;
   if (!field_u32(rec.header, "ver", ver) || !field_u32(rec.header, "count", count) ||
-      rec.data.size() != static_cast<std::size_t>(count) * 12) {
+      !field_u32(rec.header, "conn", conn) || rec.data.size() != static_cast<std::size_t>(count) * 12) {
     set_damage(rec.offset, "malformed index record");
     return false;
   }
   for (std::uint32_t i = 0; i < count; ++i) {
-    const std::uint32_t offset = read_u32(rec.data.data() + i * 12 + 8);
-    if (!std::binary_search(message_offsets.begin(), message_offsets.end(), offset)) {
-      set_damage(rec.offset, "index entry does not point at a message of its chunk");
+    const std::uint8_t* e = rec.data.data() + static_cast<std::size_t>(i) * 12;
+    const std::uint32_t offset = read_u32(e + 8);
+    // A message record needs at least its two length fields.
+    if (offset > chunk.size || chunk.size - offset < 8) {
+      set_damage(rec.offset, "index entry points outside its chunk");
       return false;
     }
+    const TimeNs time = static_cast<TimeNs>(read_u32(e)) * kNsPerSec + read_u32(e + 4);
+    entries.push_back({conn, IndexEntry{time, chunk_index, offset}});
   }
   return true;
 }
 
-bool BagScanner::validate() {
+namespace {
+bool known_compression(const std::string& c) { return c == "none" || c == "bz2" || c == "lz4"; }
+}  // namespace
+
+bool BagScanner::validate(BagIndex* index) {
   pos_ = kMagicSize;
   Record rec;
-  std::vector<std::uint32_t> offsets;      // message record offsets in the last chunk
-  std::vector<std::uint64_t> chunk_starts;
+  std::vector<ChunkRecord> chunks;
+  // Index entries of each chunk in file order: (connection, entry).
+  std::vector<std::vector<std::pair<std::uint32_t, IndexEntry>>> chunk_entries;
   std::vector<std::uint64_t> chunk_refs;   // chunk_pos of chunk info records
-  while (!damage_ && read_record(rec, true)) {
+  while (!damage_ && read_record(rec, true, false)) {
     const int op = op_of(rec.header);
     if (op == kOpChunk) {
-      std::uint32_t size = 0;
-      std::string error;
+      ChunkRecord c;
       const auto comp = rec.header.find("compression");
-      if (!field_u32(rec.header, "size", size) || size > kMaxChunk || comp == rec.header.end() ||
-          !decompress(comp->second, rec.data, size, chunk_, error)) {
-        set_damage(rec.offset, error.empty() ? "malformed chunk header" : error);
+      if (!field_u32(rec.header, "size", c.size) || c.size > kMaxChunk || comp == rec.header.end()) {
+        set_damage(rec.offset, "malformed chunk header");
         break;
       }
-      chunk_starts.push_back(rec.offset);
-      pending_.clear();
-      if (!parse_chunk(chunk_, rec.offset)) break;
-      offsets = record_starts_;  // index entries hold the offset of the message record in the chunk
-      std::sort(offsets.begin(), offsets.end());
+      c.compression = comp->second;
+      if (!known_compression(c.compression)) {
+        set_damage(rec.offset, fmt::format("unknown chunk compression '{}'", c.compression));
+        break;
+      }
+      if (c.compression == "none" && rec.data_len != c.size) {
+        set_damage(rec.offset, "uncompressed chunk size mismatch");
+        break;
+      }
+      c.offset = rec.offset;
+      c.data_pos = rec.data_pos;
+      c.data_len = rec.data_len;
+      chunks.push_back(std::move(c));
+      chunk_entries.emplace_back();
     } else if (op == 0x04) {
-      if (!check_index(rec, offsets)) break;
+      if (chunks.empty()) {
+        set_damage(rec.offset, "index record before any chunk");
+        break;
+      }
+      const auto last = static_cast<std::uint32_t>(chunks.size() - 1);
+      if (!check_index(rec, chunks.back(), last, chunk_entries.back())) break;
     } else if (op == 0x06) {
       const auto it = rec.header.find("chunk_pos");
       if (it == rec.header.end() || it->second.size() != 8) {
@@ -305,12 +379,28 @@ bool BagScanner::validate() {
       break;
     }
   }
+  std::vector<std::uint32_t> ref_chunks;  // chunk index of each chunk info, in chunk-info order
   for (const std::uint64_t p : chunk_refs) {
-    if (!damage_ && !std::binary_search(chunk_starts.begin(), chunk_starts.end(), p)) {
-      set_damage(p, "chunk info points at no chunk");
+    const auto it = std::lower_bound(chunks.begin(), chunks.end(), p,
+                                     [](const ChunkRecord& c, std::uint64_t off) { return c.offset < off; });
+    if (it == chunks.end() || it->offset != p) {
+      if (!damage_) set_damage(p, "chunk info points at no chunk");
+      break;
     }
+    ref_chunks.push_back(static_cast<std::uint32_t>(it - chunks.begin()));
   }
-  if (!damage_ && chunk_refs.size() != chunk_starts.size()) set_damage(pos_, "index incomplete (bag not closed?)");
+  if (!damage_ && chunk_refs.size() != chunks.size()) set_damage(pos_, "index incomplete (bag not closed?)");
+  if (!damage_ && index != nullptr) {
+    index->by_connection.clear();
+    for (const std::uint32_t c : ref_chunks) {
+      for (const auto& [conn, entry] : chunk_entries[c]) index->by_connection[conn].push_back(entry);
+    }
+    for (auto& [conn, entries] : index->by_connection) {
+      std::stable_sort(entries.begin(), entries.end(),
+                       [](const IndexEntry& a, const IndexEntry& b) { return a.time < b.time; });
+    }
+    index->chunks = std::move(chunks);
+  }
   pending_.clear();
   connections_.clear();
   pos_ = kMagicSize;
@@ -329,7 +419,7 @@ ChunkStats BagScanner::chunk_stats() {
     if (comp == rec.header.end() || !field_u32(rec.header, "size", size)) break;
     ++stats.chunks_by_compression[comp->second];
     stats.uncompressed_bytes += size;
-    stats.compressed_bytes += std::stoull(rec.header["__data_len"]);
+    stats.compressed_bytes += rec.data_len;
   }
   pos_ = saved;
   return stats;

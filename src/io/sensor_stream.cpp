@@ -168,7 +168,7 @@ SensorStream::SensorStream(const std::vector<std::filesystem::path>& bags, const
   for (const auto& [topic, role] : s.roles) topics.push_back(topic);
   std::vector<const BagReader*> readers;
   for (const auto& bag : bags) {
-    s.readers.push_back(std::make_unique<BagReader>(bag, topics));
+    s.readers.push_back(std::make_unique<BagReader>(bag, topics, options.reader));
     readers.push_back(s.readers.back().get());
   }
   check_topic(readers, sensors.topics.imu, "sensors.topics.imu", SensorRole::kImu);

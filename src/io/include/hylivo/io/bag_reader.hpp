@@ -1,8 +1,11 @@
 #pragma once
-// Raw messages from one ROS1 bag, in receive-time order, read with Debian's
-// rosbag_storage (rosbag::View with a topic query). A bag whose index is
-// missing or damaged (truncated recording, cut file) is read chunk by chunk
-// instead, up to the damage, with a warning saying where.
+// Raw messages from one ROS1 bag, in receive-time order: the order of Debian's
+// rosbag_storage (rosbag::View with a topic query over the bag's index). The
+// chunks are read and decompressed ahead of the caller by worker threads
+// (BagReadOptions), in a byte-bounded window; the messages and their order do
+// not depend on the thread count. A bag whose index is missing or damaged
+// (truncated recording, cut file) is read chunk by chunk instead, up to the
+// damage, with a warning saying where.
 #include <cstdint>
 #include <filesystem>
 #include <memory>
@@ -27,12 +30,22 @@ struct BagMessage {
   std::span<const std::uint8_t> data;         ///< valid until the next call of next()
 };
 
+struct BagReadOptions {
+  /// Threads reading and decompressing chunks ahead of next() (0: next()
+  /// reads each chunk itself when it needs it).
+  int threads = 2;
+  /// Decompressed chunks held at once (read ahead, or in use) at most; a
+  /// single larger chunk is still read.
+  std::size_t window_bytes = std::size_t{128} << 20;
+};
+
 class BagReader {
  public:
   /// Opens `path`; `topics` empty means all topics. Throws kFileNotFound or
   /// kBadBag (not a bag / nothing readable). Topics not in the bag are simply
-  /// absent (check connections()).
-  BagReader(const std::filesystem::path& path, const std::vector<std::string>& topics = {});
+  /// absent (check connections()). Reading ahead starts at the first next().
+  BagReader(const std::filesystem::path& path, const std::vector<std::string>& topics = {},
+            const BagReadOptions& options = {});
   ~BagReader();
   BagReader(const BagReader&) = delete;
   BagReader& operator=(const BagReader&) = delete;

@@ -10,6 +10,7 @@
 
 #include <hylivo/common/calibration.hpp>
 #include <hylivo/common/types.hpp>
+#include <hylivo/io/bag_reader.hpp>
 
 namespace hylivo::io {
 
@@ -24,6 +25,7 @@ struct StreamOptions {
   /// strict turns them into hylivo::Error(kBadData).
   bool strict = false;
   double max_gap_s = 1.0;     ///< a larger gap between messages of one topic is a time jump
+  BagReadOptions reader{};    ///< read-ahead threads and window (same messages for any thread count)
 };
 
 class SensorStream {

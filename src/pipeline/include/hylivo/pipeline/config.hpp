@@ -32,6 +32,8 @@ struct RunOptions {
   int threads = 2;            ///< worker threads (TBB)
   bool overlap_extraction = true;  ///< extract image features on a background thread from the image's arrival
   double max_camera_rate_hz = 0.0;  ///< use at most this many images per second (0: every image)
+  int reader_threads = 2;           ///< threads reading and decompressing bag chunks ahead (0: on the main thread)
+  int reader_window_mb = 128;       ///< decompressed bag data read ahead at most
 };
 template <class V>
 void fields(V& v, RunOptions& c) {
@@ -43,6 +45,10 @@ void fields(V& v, RunOptions& c) {
     "and the camera update of the previous image (same result either way)");
   v("max_camera_rate_hz", c.max_camera_rate_hz,
     "use at most this many images per second, e.g. 10 for a learned front-end on a CPU (0: every image)");
+  v("reader_threads", c.reader_threads,
+    "threads reading and decompressing bag chunks ahead of the estimator (0: on its thread; same messages either "
+    "way)");
+  v("reader_window_mb", c.reader_window_mb, "decompressed bag data held ahead of the estimator at most (MB)");
 }
 
 struct Config {
