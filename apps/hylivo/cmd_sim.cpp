@@ -28,11 +28,13 @@ Print every key with its default and meaning: hylivo sim --scenario NAME --print
 
 struct SimArgs {
   sim::ScenarioOptions options;
+  std::string compression;  ///< empty: the scenario's (lz4)
   std::string out;
   bool print_config = false;
 };
 
-void run_sim(const SimArgs& a) {
+void run_sim(SimArgs a) {
+  if (!a.compression.empty()) a.options.overrides.push_back("compression=" + a.compression);
   if (a.print_config) {
     fmt::print("{}", config::to_yaml(sim::resolve_config(a.options)));
     return;
@@ -52,6 +54,8 @@ void setup_sim(CLI::App& sub) {
   sub.add_option("--scenario", args->options.scenario, "steady, quad, cave or valley")->capture_default_str();
   sub.add_option("--seed", args->options.seed, "random seed (textures, noise)")->capture_default_str();
   sub.add_option("--duration", args->options.duration_s, "sequence length in seconds (default 60)");
+  sub.add_option("--compression", args->compression, "bag chunk compression: none, bz2 or lz4 (default lz4)")
+      ->check(CLI::IsMember({"none", "bz2", "lz4"}));
   sub.add_option("--set", args->options.overrides, "override a simulator key: key.sub=value (repeatable)");
   sub.add_option("--out", args->out, "output folder");
   sub.add_flag("--print-config", args->print_config, "print the effective simulator config (all keys) and exit");
