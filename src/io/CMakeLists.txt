@@ -15,7 +15,8 @@ target_link_libraries(hylivo_io PRIVATE Threads::Threads)
 
 hylivo_test(io
   SOURCES tests/test_trajectory_io.cpp tests/test_bag_writer.cpp tests/test_decoders.cpp tests/test_sensor_stream.cpp tests/test_bad_input.cpp tests/test_python_bags.cpp tests/test_bag_info.cpp
-  DEPS hylivo::io
+    tests/test_bag_reader.cpp
+  DEPS hylivo::io hylivo_deps::rosbag
   TIMEOUT 120)
 
 # The presets in config/ load with the pipeline's config reader.
