@@ -17,6 +17,8 @@ namespace {
 struct InfoArgs {
   std::vector<std::string> bags;
   bool json = false;
+  bool no_read = false;
+  int threads = 2;
 };
 
 nlohmann::json to_json(const io::BagInfo& b) {
@@ -30,6 +32,15 @@ nlohmann::json to_json(const io::BagInfo& b) {
                       {"first_s", to_seconds(t.first)},
                       {"last_s", to_seconds(t.last)}});
   }
+  nlohmann::json read = nlohmann::json::object();
+  for (const auto& [c, r] : b.read) {
+    read[c] = {{"bag_bytes", r.bag_bytes},
+               {"messages", r.messages},
+               {"seconds", r.seconds},
+               {"mb_per_s", r.mb_per_s()},
+               {"messages_per_s", r.messages_per_s()},
+               {"threads", b.read_threads}};
+  }
   return {{"path", b.path.string()},
           {"version", b.version},
           {"size_bytes", b.size_bytes},
@@ -42,12 +53,16 @@ nlohmann::json to_json(const io::BagInfo& b) {
           {"uncompressed_bytes", b.uncompressed_bytes},
           {"recovered", b.recovered},
           {"warnings", b.warnings},
+          {"read", read},
           {"topics", topics}};
 }
 
 void run_info(const InfoArgs& args) {
   std::vector<io::BagInfo> infos;
-  for (const auto& bag : args.bags) infos.push_back(io::read_bag_info(bag));
+  io::BagInfoOptions options;
+  options.measure_read = !args.no_read;
+  options.reader.threads = args.threads;
+  for (const auto& bag : args.bags) infos.push_back(io::read_bag_info(bag, options));
   if (args.json) {
     nlohmann::json j = {{"bags", nlohmann::json::array()}};
     for (const auto& b : infos) j["bags"].push_back(to_json(b));
@@ -65,6 +80,10 @@ void setup_info(CLI::App& app) {
   auto args = std::make_shared<InfoArgs>();
   app.add_option("bags", args->bags, "ROS1 bag file(s); several are also summed as one sequence")->required();
   app.add_flag("--json", args->json, "print JSON instead of text");
+  app.add_flag("--no-read", args->no_read, "index only: do not read every message to measure the read throughput");
+  app.add_option("--threads", args->threads, "threads decompressing chunks for the read (0: one, on the main thread)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 64));
   app.callback([args] { run_info(*args); });
 }
 

@@ -1,6 +1,7 @@
 #include <hylivo/io/bag_info.hpp>
 
 #include <algorithm>
+#include <chrono>
 #include <ctime>
 
 #include <fmt/format.h>
@@ -35,10 +36,19 @@ std::string utc_time(TimeNs t) {
 
 }  // namespace
 
-BagInfo read_bag_info(const std::filesystem::path& path) {
+namespace {
+std::string compression_label(const std::map<std::string, std::size_t>& chunks) {
+  std::string label;
+  for (const auto& [c, n] : chunks) label += (label.empty() ? "" : "+") + c;
+  return label.empty() ? "none" : label;
+}
+}  // namespace
+
+BagInfo read_bag_info(const std::filesystem::path& path, const BagInfoOptions& options) {
   BagInfo info;
   info.path = path;
-  BagReader reader(path);  // all topics
+  BagReader reader(path, {}, options.reader);  // all topics
+  ReadThroughput read;
   info.recovered = reader.recovered();
   std::map<std::string, TopicInfo> topics;
   for (const auto& c : reader.connections()) {
@@ -59,8 +69,19 @@ BagInfo read_bag_info(const std::filesystem::path& path) {
   if (!reader.recovered()) {
     for (const auto& s : reader.index_stats()) add(topics[s.topic], s.count, s.first, s.last);
   } else {
+    const auto start = std::chrono::steady_clock::now();
     BagMessage m;  // index unusable: count what can be read
-    while (reader.next(m)) add(topics[m.connection->topic], 1, m.time, m.time);
+    while (reader.next(m)) {
+      add(topics[m.connection->topic], 1, m.time, m.time);
+      ++read.messages;
+    }
+    read.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  }
+  if (options.measure_read && !reader.recovered()) {
+    const auto start = std::chrono::steady_clock::now();
+    BagMessage m;
+    while (reader.next(m)) ++read.messages;
+    read.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   }
   info.warnings = reader.warnings();
   for (auto& [name, t] : topics) info.topics.push_back(t);
@@ -70,6 +91,11 @@ BagInfo read_bag_info(const std::filesystem::path& path) {
   info.chunks_by_compression = stats.chunks_by_compression;
   info.compressed_bytes = stats.compressed_bytes;
   info.uncompressed_bytes = stats.uncompressed_bytes;
+  if (options.measure_read || reader.recovered()) {
+    read.bag_bytes = info.size_bytes;
+    info.read[compression_label(info.chunks_by_compression)] = read;
+    info.read_threads = reader.recovered() ? 0 : options.reader.threads;
+  }
   return info;
 }
 
@@ -91,6 +117,13 @@ BagInfo combine_bag_info(const std::vector<BagInfo>& bags) {
     total.recovered = total.recovered || b.recovered;
     for (const auto& [c, n] : b.chunks_by_compression) total.chunks_by_compression[c] += n;
     for (const auto& w : b.warnings) total.warnings.push_back(w);
+    for (const auto& [c, r] : b.read) {
+      auto& acc = total.read[c];
+      acc.bag_bytes += r.bag_bytes;
+      acc.messages += r.messages;
+      acc.seconds += r.seconds;
+    }
+    total.read_threads = std::max(total.read_threads, b.read_threads);
     for (const auto& t : b.topics) {
       auto [it, inserted] = topics.try_emplace(t.topic, t);
       if (inserted) continue;
@@ -136,6 +169,13 @@ std::string format_bag_info(const BagInfo& info) {
     line(first ? "topics:" : "", fmt::format("{:<{}} {:>8} msgs {:>9.2f} Hz : {:<{}} [{}]", t.topic, width, t.count,
                                              t.rate_hz(), t.datatype, type_width, t.md5));
     first = false;
+  }
+  bool first_read = true;
+  for (const auto& [c, r] : info.read) {
+    line(first_read ? "read:" : "", fmt::format("{}: {} in {:.2f} s: {:.1f} MB/s of bag, {:.0f} msgs/s ({} threads)", c,
+                                                human_size(r.bag_bytes), r.seconds, r.mb_per_s(), r.messages_per_s(),
+                                                info.read_threads));
+    first_read = false;
   }
   for (const auto& w : info.warnings) line("warning:", w);
   return out;

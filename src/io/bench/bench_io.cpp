@@ -1,12 +1,18 @@
 // Decode throughput of the io decoders on full-size frames (goal: decoding
-// <= 2 % of a 100 ms frame budget). Run: build/<dir>/src/io/bench_io
+// <= 2 % of a 100 ms frame budget), and read throughput of whole bags per
+// chunk compression and reader thread count (MB/s of bag, messages/s; wall
+// time). Run: build/<dir>/src/io/bench_io
+#include <filesystem>
 #include <random>
+#include <string>
 
 #include <benchmark/benchmark.h>
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <hylivo/io/bag_reader.hpp>
+#include <hylivo/io/bag_writer.hpp>
 #include <hylivo/io/decoders.hpp>
 #include <hylivo/io/ros_serialize.hpp>
 
@@ -115,6 +121,63 @@ void BM_Jpeg720x540Mono(benchmark::State& state) {
   set_budget(state);
 }
 BENCHMARK(BM_Jpeg720x540Mono)->Unit(benchmark::kMillisecond);
+
+// 4 s as the simulator writes them: 640x480 bgr8 at 10 Hz (textured),
+// 32 x 1024 Ouster-style clouds at 10 Hz, IMU at 200 Hz.
+std::filesystem::path sequence_bag(Compression c) {
+  const auto dir = std::filesystem::temp_directory_path() / "hylivo_bench_io";
+  std::filesystem::create_directories(dir);
+  const auto path = dir / ("seq_" + std::to_string(static_cast<int>(c)) + ".bag");
+  if (std::filesystem::exists(path)) return path;
+  BagWriter w(path, c);
+  cv::Mat noise(480, 640, CV_8UC3);
+  cv::RNG rng(5);
+  rng.fill(noise, cv::RNG::UNIFORM, 0, 255);
+  cv::Mat image;
+  cv::GaussianBlur(noise, image, cv::Size(0, 0), 2.0);
+  const auto cloud = random_points(32 * 1024, 32);
+  CloudLayout layout = ouster_layout();
+  layout.height = 32;
+  for (int i = 0; i < 800; ++i) {
+    const TimeNs t = kStamp + i * 5'000'000LL;
+    w.write_imu("/imu", {t, {0.1, 0.2, 0.3}, {0.0, 0.0, 9.81}});
+    if (i % 20 == 0) w.write_pointcloud2("/lidar", t, cloud, "lidar", layout);
+    if (i % 20 == 10) {
+      cv::Mat shifted;
+      cv::warpAffine(image, shifted, cv::Mat_<double>({2, 3}, {1, 0, i * 0.5, 0, 1, 0}), image.size(), cv::INTER_NEAREST,
+                     cv::BORDER_REFLECT);
+      w.write_image("/camera", t, shifted);
+    }
+  }
+  w.close();
+  return path;
+}
+
+void BM_ReadBag(benchmark::State& state) {
+  const auto compression = static_cast<Compression>(state.range(0));
+  const auto path = sequence_bag(compression);
+  const auto bytes = static_cast<double>(std::filesystem::file_size(path));
+  std::size_t messages = 0;
+  for (auto _ : state) {
+    BagReader reader(path, {}, {static_cast<int>(state.range(1)), std::size_t{128} << 20});
+    BagMessage m;
+    while (reader.next(m)) {
+      benchmark::DoNotOptimize(m.data.data());
+      ++messages;
+    }
+  }
+  state.SetLabel(compression == Compression::kBz2 ? "bz2" : compression == Compression::kLz4 ? "lz4" : "none");
+  state.counters["bag_MB/s"] = benchmark::Counter(bytes * 1e-6 * static_cast<double>(state.iterations()),
+                                                  benchmark::Counter::kIsRate);
+  state.counters["msgs/s"] = benchmark::Counter(static_cast<double>(messages), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_ReadBag)
+    ->ArgNames({"compression", "threads"})
+    ->ArgsProduct({{static_cast<int>(Compression::kNone), static_cast<int>(Compression::kBz2),
+                    static_cast<int>(Compression::kLz4)},
+                   {0, 1, 2}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 }  // namespace
 }  // namespace hylivo::io

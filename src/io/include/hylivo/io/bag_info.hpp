@@ -7,6 +7,7 @@
 #include <vector>
 
 #include <hylivo/common/types.hpp>
+#include <hylivo/io/bag_reader.hpp>
 
 namespace hylivo::io {
 
@@ -21,6 +22,15 @@ struct TopicInfo {
   }
 };
 
+/// A timed read of every message (chunks decompressed as `hylivo run` does).
+struct ReadThroughput {
+  std::uint64_t bag_bytes = 0;
+  std::size_t messages = 0;
+  double seconds = 0.0;
+  [[nodiscard]] double mb_per_s() const { return seconds > 0 ? static_cast<double>(bag_bytes) / 1e6 / seconds : 0.0; }
+  [[nodiscard]] double messages_per_s() const { return seconds > 0 ? static_cast<double>(messages) / seconds : 0.0; }
+};
+
 struct BagInfo {
   std::filesystem::path path;
   std::string version = "2.0";
@@ -32,12 +42,21 @@ struct BagInfo {
   bool recovered = false;                 ///< index unusable: counted chunk by chunk
   std::vector<std::string> warnings;
   std::vector<TopicInfo> topics;          ///< sorted by topic
+  /// Read throughput per chunk compression ("bz2", "lz4", "none", "bz2+lz4" for
+  /// a mixed bag); empty when not measured.
+  std::map<std::string, ReadThroughput> read;
+  int read_threads = 0;
   [[nodiscard]] double duration_s() const { return to_seconds(end - start); }
 };
 
-/// Reads the index (rosbag_storage) and the chunk headers of `path` (throws
-/// kFileNotFound / kBadBag).
-BagInfo read_bag_info(const std::filesystem::path& path);
+struct BagInfoOptions {
+  bool measure_read = true;  ///< also read every message and time it
+  BagReadOptions reader;     ///< threads and window of that read
+};
+
+/// Reads the index (rosbag_storage) and the chunk headers of `path` and, with
+/// measure_read, every message (throws kFileNotFound / kBadBag).
+BagInfo read_bag_info(const std::filesystem::path& path, const BagInfoOptions& options = {});
 /// Several bags played in sequence: per topic counts summed, span over all.
 BagInfo combine_bag_info(const std::vector<BagInfo>& bags);
 
