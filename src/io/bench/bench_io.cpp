@@ -1,7 +1,8 @@
 // Decode throughput of the io decoders on full-size frames (goal: decoding
 // <= 2 % of a 100 ms frame budget), and read throughput of whole bags per
-// chunk compression and reader thread count (MB/s of bag, messages/s; wall
-// time). Run: build/<dir>/src/io/bench_io
+// chunk compression and reader thread count (BM_ReadBag: MB/s of bag and
+// messages/s in wall time; its CPU column is the calling thread's, i.e. what
+// reading leaves on the estimator's thread). Run: build/<dir>/src/io/bench_io
 #include <filesystem>
 #include <random>
 #include <string>
