@@ -37,6 +37,15 @@ TEST(BagInfo, CountsRatesSpanAndCompressionMatchRosbagInfo) {
   EXPECT_NE(text.find("messages:    230"), std::string::npos) << text;
   EXPECT_NE(text.find("/imu"), std::string::npos) << text;
   EXPECT_NE(text.find("200.00 Hz : sensor_msgs/Imu"), std::string::npos) << text;
+  // Every message read once, timed, under its compression.
+  ASSERT_EQ(info.read.size(), 1U);
+  const ReadThroughput& read = info.read.at("lz4");
+  EXPECT_EQ(read.messages, 230U);
+  EXPECT_EQ(read.bag_bytes, info.size_bytes);
+  EXPECT_GT(read.seconds, 0.0);
+  EXPECT_NE(text.find("read:        lz4: "), std::string::npos) << text;
+  EXPECT_NE(text.find("MB/s of bag"), std::string::npos) << text;
+  EXPECT_TRUE(read_bag_info(dir / "a.bag", {false, {}}).read.empty());
 }
 
 TEST(BagInfo, SeveralBagsAndDamagedBag) {
