@@ -10,7 +10,8 @@ add_executable(hylivo
   cmd_models.cpp
   cmd_match.cpp
   cmd_bench.cpp
-  cmd_report.cpp)
+  cmd_report.cpp
+  cmd_map.cpp)
 target_link_libraries(hylivo PRIVATE
   CLI11::CLI11 fmt::fmt
   hylivo::common hylivo::config hylivo::io hylivo::pipeline hylivo::sim hylivo::eval

@@ -101,6 +101,7 @@ void run(const RunOptionsCli& o) {
   const pipeline::Config cfg = effective_config(o);
   pipeline::RunFolder folder(o.out);
   folder.write_config(cfg);
+  folder.enable_map(cfg);
 
   nlohmann::json summary;
   summary["hylivo_version"] = "0.1.0";
@@ -128,6 +129,16 @@ void run(const RunOptionsCli& o) {
   TimeNs first = 0, last = 0;
   std::vector<std::string> warnings;
   const auto finish_summary = [&](const char* status, int exit_code, const std::string& error) {
+    // The map of what was estimated, also when the run failed part-way.
+    try {
+      summary["map"] = folder.write_map();
+      if (summary["map"].is_object()) {
+        for (const auto& w : summary["map"]["warnings"]) warnings.push_back(w.get<std::string>());
+      }
+    } catch (const Error& e) {
+      summary["map"] = nullptr;
+      warnings.push_back(e.what());
+    }
     const eval::ResourceSummary res = sampler.stop();
     const double wall_s = wall.elapsed_ms() * 1e-3;
     const double data_s = last > first ? to_seconds(last - first) : 0.0;
@@ -184,6 +195,12 @@ void run(const RunOptionsCli& o) {
     fmt::print("hylivo run: {} steps ({} camera), {:.1f} s of data in {:.1f} s ({:.2f}x real time) -> {}\n",
                folder.steps(), folder.camera_steps(), summary["data_duration_s"].get<double>(),
                summary["wall_time_s"].get<double>(), summary["realtime_factor"].get<double>(), o.out);
+    if (summary["map"].is_object()) {
+      const auto& m = summary["map"];
+      fmt::print("hylivo run: map {} points ({} coloured, {} m voxels) -> {}/{} in {:.2f} s\n",
+                 m["points"].get<std::size_t>(), m["coloured_points"].get<std::size_t>(), m["voxel_m"].get<double>(),
+                 o.out, m["file"].get<std::string>(), m["write_s"].get<double>());
+    }
   }
 }
 

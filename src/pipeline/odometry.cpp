@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <deque>
 #include <limits>
+#include <optional>
 
 #include <tbb/global_control.h>
 
@@ -17,6 +18,7 @@
 #include <hylivo/lio/estimator.hpp>
 
 #include "frontends.hpp"
+#include "scan_register.hpp"
 
 namespace hylivo::pipeline {
 
@@ -39,6 +41,7 @@ struct Odometry::Impl {
       fail(ErrorCode::kConfig, "run.max_camera_rate_hz must be >= 0 (0: every image; got {})", c.run.max_camera_rate_hz);
     }
     if (use_camera) visual = make_visual_updater(c);
+    if (s.wants_scans()) scans.emplace(c.sensors.lidar.T_imu_lidar, c.lio.blind_m, c.lio.max_range_m);
   }
 
   void on_imu(const ImuSample& s);
@@ -47,6 +50,7 @@ struct Odometry::Impl {
   void process_ready(bool at_end);
   void step(TimeNs t, const ImageFrame* image);
   void take_points_until(TimeNs t);
+  void register_scan(TimeNs t, const ImageFrame* image);
 
   Config config;
   OutputSink& sink;
@@ -63,6 +67,9 @@ struct Odometry::Impl {
   std::deque<ImageFrame> images;
   bool prefetching = false;  ///< the updater extracts ahead (VisualUpdater::prefetch accepted an image)
   std::vector<lio::RawPoint> pending, keep, step_points;
+  std::optional<ScanRegister> scans;  ///< only for a sink that takes registered scans
+  TimeNs scan_pose_stamp = kNever;    ///< pose the next registered scan starts from
+  lio::Se3 scan_pose;
 };
 
 void Odometry::Impl::on_imu(const ImuSample& s) {
@@ -98,6 +105,7 @@ void Odometry::Impl::on_scan(const LidarScan& scan) {
   }
   lidar_covered = std::max(lidar_covered, end);
   if (!use_camera && end > floor) scan_ends.push_back(end);
+  if (scans) scans->add(scan, floor);
 }
 
 void Odometry::Impl::on_image(const ImageFrame& image) {
@@ -123,7 +131,21 @@ void Odometry::Impl::take_points_until(TimeNs t) {
   pending.swap(keep);
 }
 
+/// Hands the step's returns, registered with the posterior poses, to the sink.
+void Odometry::Impl::register_scan(TimeNs t, const ImageFrame* image) {
+  const lio::Se3 now{lio.state().R_world_imu, lio.state().p_world_imu};
+  RegisteredScan scan = scans->take(scan_pose_stamp, scan_pose, t, now);
+  scan.image = image;
+  sink.on_scan(scan);
+  scan_pose_stamp = t;
+  scan_pose = now;
+}
+
 void Odometry::Impl::step(TimeNs t, const ImageFrame* image) {
+  if (scans && scan_pose_stamp == kNever) {  // the first step starts from the initial state
+    scan_pose_stamp = lio.state().stamp;
+    scan_pose = {lio.state().R_world_imu, lio.state().p_world_imu};
+  }
   FrameStats stats;
   stats.stamp = t;
   stats.kind = image != nullptr ? StepKind::kCamera : StepKind::kLidar;
@@ -138,6 +160,7 @@ void Odometry::Impl::step(TimeNs t, const ImageFrame* image) {
   if (image != nullptr && visual) visual->update(*image, lio.context(), lio.state(), stats);
   stats.set(Column::kStepTotalMs, total.elapsed_ms());
   last_step = t;
+  if (scans) register_scan(t, image);
   const lio::State& x = lio.state();
   StampedPose pose;
   pose.stamp = t;

@@ -13,6 +13,8 @@
 
 #include <hylivo/common/error.hpp>
 #include <hylivo/common/frame_stats_csv.hpp>
+#include <hylivo/common/timer.hpp>
+#include <hylivo/config/fields.hpp>
 
 namespace hylivo::pipeline {
 
@@ -78,6 +80,41 @@ void RunFolder::on_frame(const FrameStats& stats) {
   for (std::size_t i = 0; i < kColumnCount; ++i) {
     if (!std::isnan(stats.values[i])) columns_[i].push_back(stats.values[i]);
   }
+}
+
+void RunFolder::enable_map(const Config& config) {
+  map_format_ = config.run.map_format;
+  map_.reset();
+  if (config.run.map != MapMode::kNone) map_ = std::make_unique<MapBuilder>(config);
+}
+
+void RunFolder::on_scan(const RegisteredScan& scan) {
+  if (map_) map_->add(scan);
+}
+
+std::string map_file_name(io::PointCloudFormat format) {
+  return std::string("map.") + std::string(config::enum_name(format));
+}
+
+nlohmann::json RunFolder::write_map() {
+  if (!map_) return nullptr;
+  Stopwatch sw;
+  const io::PointCloud cloud = map_->cloud();
+  const std::string name = map_file_name(map_format_);
+  io::write_point_cloud(dir_ / name, cloud, map_format_);
+  const MapStats s = map_->stats();
+  return {{"file", name},
+          {"mode", map_->coloured() ? "coloured" : "lidar"},
+          {"voxel_m", map_->voxel_m()},
+          {"points", s.points},
+          {"coloured_points", s.coloured_points},
+          {"images", s.images},
+          {"returns", s.returns},
+          {"dropped_returns", s.dropped_returns},
+          {"accumulate_s", s.accumulate_ms * 1e-3},
+          {"write_s", sw.elapsed_ms() * 1e-3},
+          {"memory_mb", s.memory_mb},
+          {"warnings", map_->warnings()}};
 }
 
 ColumnSummary summarize(std::vector<double> values) {

@@ -11,6 +11,7 @@
 #include <hylivo/features/config.hpp>
 #include <hylivo/glue/config.hpp>
 #include <hylivo/hybrid/config.hpp>
+#include <hylivo/io/point_cloud_file.hpp>
 #include <hylivo/lio/config.hpp>
 #include <hylivo/vio/config.hpp>
 
@@ -25,6 +26,14 @@ constexpr auto enum_names(Frontend) {
                     std::pair{Frontend::kXfeatLg, "xfeat_lg"}};
 }
 
+/// The map a run writes (docs/run_folder.md): none, the LiDAR points with
+/// their intensity, or those coloured from the camera images.
+enum class MapMode { kNone, kLidar, kColoured };
+constexpr auto enum_names(MapMode) {
+  return std::array{std::pair{MapMode::kNone, "none"}, std::pair{MapMode::kLidar, "lidar"},
+                    std::pair{MapMode::kColoured, "coloured"}};
+}
+
 /// Run-level options (YAML section `run:`).
 struct RunOptions {
   double start_skip_s = 0.0;  ///< skip this much of the bag's start (e.g. MARS-LVIG hover)
@@ -32,6 +41,10 @@ struct RunOptions {
   int threads = 2;            ///< worker threads (TBB)
   bool overlap_extraction = true;  ///< extract image features on a background thread from the image's arrival
   double max_camera_rate_hz = 0.0;  ///< use at most this many images per second (0: every image)
+  MapMode map = MapMode::kColoured;  ///< coloured where a camera is used, else the LiDAR intensity
+  double map_voxel_m = 0.1;          ///< one map point per voxel of this edge
+  io::PointCloudFormat map_format = io::PointCloudFormat::kPly;
+  int map_max_points = 5'000'000;    ///< memory bound of the map (≈ 60 bytes a point)
 };
 template <class V>
 void fields(V& v, RunOptions& c) {
@@ -43,6 +56,13 @@ void fields(V& v, RunOptions& c) {
     "and the camera update of the previous image (same result either way)");
   v("max_camera_rate_hz", c.max_camera_rate_hz,
     "use at most this many images per second, e.g. 10 for a learned front-end on a CPU (0: every image)");
+  v("map", c.map,
+    "map written into the run folder: none, lidar (intensity) or coloured (from the camera images; the "
+    "intensity where no camera is used or no image saw a point)");
+  v("map_voxel_m", c.map_voxel_m, "map resolution: one point (the centroid of the returns) per voxel of this edge (m)");
+  v("map_format", c.map_format, "map file format: ply (binary) or pcd (binary)");
+  v("map_max_points", c.map_max_points,
+    "most map points kept (bounds the memory, about 60 bytes a point); later voxels are dropped with a warning");
 }
 
 struct Config {

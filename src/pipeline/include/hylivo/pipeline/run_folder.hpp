@@ -4,6 +4,7 @@
 // interrupted or failed run keeps everything estimated until then.
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -12,6 +13,7 @@
 #include <hylivo/common/frame_stats.hpp>
 #include <hylivo/io/trajectory_io.hpp>
 #include <hylivo/pipeline/config.hpp>
+#include <hylivo/pipeline/map_builder.hpp>
 #include <hylivo/pipeline/output_sink.hpp>
 
 namespace hylivo::pipeline {
@@ -34,6 +36,16 @@ class RunFolder final : public OutputSink {
   void on_pose(const StampedPose& pose) override;
   void on_frame(const FrameStats& stats) override;
 
+  /// Accumulates the map of run.map (nothing for `none`) from the scans of the run.
+  void enable_map(const Config& config);
+  [[nodiscard]] bool wants_scans() const override { return map_ != nullptr; }
+  void on_scan(const RegisteredScan& scan) override;
+  /// Writes map.ply / map.pcd (when enabled) and returns the summary.json
+  /// entry (null without a map). Throws Error(kIo) when it cannot write.
+  nlohmann::json write_map();
+  /// The map being accumulated (nullptr for run.map: none).
+  [[nodiscard]] const MapBuilder* map() const { return map_.get(); }
+
   [[nodiscard]] std::size_t steps() const { return steps_; }
   [[nodiscard]] std::size_t camera_steps() const { return camera_steps_; }
   /// Median/mean/p90/max of every column that was filled at least once.
@@ -51,7 +63,12 @@ class RunFolder final : public OutputSink {
   std::vector<std::vector<double>> columns_;
   std::size_t steps_ = 0;
   std::size_t camera_steps_ = 0;
+  std::unique_ptr<MapBuilder> map_;
+  io::PointCloudFormat map_format_ = io::PointCloudFormat::kPly;
 };
+
+/// File name of the map in a run folder: map.ply or map.pcd.
+std::string map_file_name(io::PointCloudFormat format);
 
 /// Order statistics of a sample (empty → count 0).
 ColumnSummary summarize(std::vector<double> values);
