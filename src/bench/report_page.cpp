@@ -41,13 +41,42 @@ const char* const kPageScript = R"JS(
   const metres = (v) => (v === null || v === undefined) ? '' :
       fmt(v, v === 0 ? 3 : Math.min(9, Math.max(3, 2 - Math.floor(Math.log10(Math.abs(v))))));
 
-  function plot(title, traces, layout) {
+  function plot(title, traces, layout, map) {
     const div = el('div');
     div.id = 'plot' + plots.length;
     div.className = 'hy-plot';
     div.setAttribute('data-hy-plot', String(plots.length));
-    plots.push({ div: div, traces: traces, layout: Object.assign({
+    plots.push({ div: div, traces: traces, map: map, layout: Object.assign({
       title: { text: title }, height: 380, margin: { t: 40, l: 60, r: 20, b: 50 }, legend: { orientation: 'h' } }, layout || {}) });
+  }
+
+  // One 3-D view per sequence (one WebGL context each: browsers allow about 16):
+  // each run's map (coloured, subsampled) and trajectory, toggled in the legend,
+  // the first run shown; the ground truth.
+  function mapView(runs) {
+    runs.filter((r) => r.map && r.map.error).forEach((r) => el('p', r.configuration + ': map not shown (' + r.map.error + ')').className = 'note');
+    const withMap = runs.filter((r) => r.map && r.map.x);
+    if (withMap.length === 0) return;
+    const hex = (v) => '#' + ('00000' + v.toString(16)).slice(-6);
+    const traces = [];
+    withMap.forEach((r, i) => {
+      const m = r.map;
+      const visible = i === 0 ? true : 'legendonly';
+      const marker = { size: 1.5 };
+      if (m.colour === 'rgb') marker.color = m.c.map(hex);
+      else if (m.colour === 'intensity') Object.assign(marker, { color: m.c, colorscale: 'Greys', reversescale: true });
+      else marker.color = '#777';
+      traces.push({ type: 'scatter3d', mode: 'markers', name: r.configuration + ' map (' + m.shown + ' of ' + m.points + ' points)',
+        legendgroup: r.configuration, x: m.x, y: m.y, z: m.z, marker: marker, visible: visible, hoverinfo: 'skip' });
+      if (m.est) traces.push({ type: 'scatter3d', mode: 'lines', name: r.configuration + ' trajectory', legendgroup: r.configuration,
+        x: m.est.x, y: m.est.y, z: m.est.z, line: { color: color(r.configuration), width: 4 }, visible: visible });
+    });
+    const g = withMap.find((r) => r.map.gt);
+    if (g) traces.push({ type: 'scatter3d', mode: 'lines', name: 'ground truth', x: g.map.gt.x, y: g.map.gt.y, z: g.map.gt.z,
+      line: { color: '#000', width: 3, dash: 'dot' } });
+    plot('Map (3-D; drag to rotate) with the trajectory' + (g ? ' (aligned) and the ground truth' : ''), traces,
+      { height: 640, scene: { aspectmode: 'data', xaxis: { title: { text: 'x (m)' } }, yaxis: { title: { text: 'y (m)' } },
+        zaxis: { title: { text: 'z (m)' } } } }, { shown: withMap[0].map.shown });
   }
 
   function accuracyTable() {
@@ -133,6 +162,7 @@ const char* const kPageScript = R"JS(
     const runs = D.runs.filter((r) => r.sequence === seq && r.status === 'ok');
     el('h2', 'Sequence ' + seq);
     D.runs.filter((r) => r.sequence === seq && r.status !== 'ok').forEach((r) => el('p', r.configuration + ': ' + r.status + (r.reason ? ' (' + r.reason + ')' : '')).className = 'note');
+    mapView(runs);
     const withTraj = runs.filter((r) => r.trajectory);
     if (withTraj.length > 0) {
       const g = withTraj[0].trajectory;
@@ -167,13 +197,45 @@ const char* const kPageScript = R"JS(
   sweepPlots();
   D.sequences.forEach(sequencePlots);
 
+  // A 3-D view checks itself: the points its WebGL scene holds, the share of
+  // its picture that is not background, the time it took.
+  function checkMap(p, ms) {
+    const scene = p.div._fullLayout.scene._scene;
+    const counts = scene.glplot.objects.map((o) => o.pointCount || 0);
+    p.div.setAttribute('data-map-expected', String(p.map.shown));
+    p.div.setAttribute('data-map-drawn', String(Math.max.apply(null, counts.concat([0]))));
+    p.div.setAttribute('data-map-render-ms', String(Math.round(ms)));
+    return Plotly.toImage(p.div, { format: 'png', width: 600, height: 400 }).then((url) => new Promise((resolve) => {
+      const img = new Image();
+      img.onload = () => {
+        const c = document.createElement('canvas');
+        c.width = img.width; c.height = img.height;
+        const g = c.getContext('2d');
+        g.drawImage(img, 0, 0);
+        const px = g.getImageData(0, 0, c.width, c.height).data;
+        let ink = 0;
+        for (let i = 0; i < px.length; i += 4) if (px[i] + px[i + 1] + px[i + 2] < 3 * 235) ink += 1;
+        p.div.setAttribute('data-map-ink', (ink / (px.length / 4)).toFixed(4));
+        resolve();
+      };
+      img.onerror = () => { p.div.setAttribute('data-map-ink', 'error'); resolve(); };
+      img.src = url;
+    }));
+  }
+
   const status = document.getElementById('hy-status');
   status.setAttribute('data-total', String(plots.length));
-  Promise.all(plots.map((p) => Plotly.newPlot(p.div, p.traces, p.layout, { responsive: true }))).then(() => {
+  // The 2-D plots first, then each 3-D view on its own, timed from its newPlot to its first frame.
+  const newPlot = (p) => Plotly.newPlot(p.div, p.traces, p.layout, { responsive: true });
+  Promise.all(plots.filter((p) => !p.map).map(newPlot)).then(() => plots.filter((p) => p.map).reduce((chain, p) => chain.then(() => {
+    const t0 = performance.now();
+    return newPlot(p).then(() => new Promise((resolve) => requestAnimationFrame(() => resolve(checkMap(p, performance.now() - t0)))));
+  }), Promise.resolve())).then(() => {
     let rendered = 0;
     plots.forEach((p) => { if (p.div.querySelector('svg.main-svg')) { rendered += 1; p.div.setAttribute('data-rendered', 'yes'); } });
+    status.setAttribute('data-maps', String(plots.filter((p) => p.map).length));
     status.setAttribute('data-rendered', String(rendered));
-  }, (err) => { status.setAttribute('data-error', String(err)); });
+  }).catch((err) => { status.setAttribute('data-error', String(err)); });
 })();
 )JS";
 

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <regex>
+#include <thread>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -14,6 +15,7 @@
 
 #include <hylivo/bench/report.hpp>
 #include <hylivo/common/frame_stats_csv.hpp>
+#include <hylivo/io/point_cloud_file.hpp>
 #include <hylivo/io/trajectory_io.hpp>
 
 namespace hylivo::bench {
@@ -222,6 +224,94 @@ TEST_F(Report, HtmlRendersEveryPlotInHeadlessChromium) {
   EXPECT_EQ(count(dom, "class=\"hy-plot"), static_cast<std::size_t>(total));
   EXPECT_GE(count(dom, "class=\"main-svg\""), static_cast<std::size_t>(total));
   EXPECT_EQ(dom.find("data-error=\""), std::string::npos);
+}
+
+/// A map as large as a 60 s steady run's (300 000 coloured points): a wall
+/// around make_run's circular path and a floor.
+io::PointCloud large_map() {
+  io::PointCloud c;
+  for (int i = 0; i < 300000; ++i) {
+    const double a = 0.0001 * i;  // metres along the wall / rows of the floor
+    if (i % 2 == 0) {
+      c.xyz.emplace_back(10 * std::cos(a * 0.2), 10 * std::sin(a * 0.2), std::fmod(a * 37.0, 4.0));
+      c.rgb.push_back({200, static_cast<std::uint8_t>(i % 256), 40});
+    } else {
+      c.xyz.emplace_back(std::fmod(a * 53.0, 20.0) - 10, std::fmod(a * 0.7, 20.0) - 10, -0.5);
+      c.rgb.push_back({60, 60, static_cast<std::uint8_t>(i % 256)});
+    }
+  }
+  return c;
+}
+
+std::string run_chromium_webgl(const fs::path& html, const fs::path& profile) {
+  // WebGL on the CPU (SwiftShader), as on a machine without a GPU.
+  const std::string cmd = "chromium --headless --no-sandbox --use-angle=swiftshader --enable-unsafe-swiftshader "
+                          "--disable-background-networking --disable-component-update --disable-sync --no-first-run "
+                          "--disable-extensions --user-data-dir=" + profile.string() +
+                          " --virtual-time-budget=20000 --dump-dom 'file://" + html.string() + "' 2>/dev/null";
+  std::string out;
+  if (std::FILE* p = ::popen(cmd.c_str(), "r")) {
+    char buf[65536];
+    for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, p)) > 0;) out.append(buf, n);
+    ::pclose(p);
+  }
+  return out;
+}
+
+TEST(ReportMap, ThreeDViewDrawsTheMapInHeadlessChromium) {
+  const fs::path dir = fs::temp_directory_path() / ("hylivo_report_map_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  make_run(dir / "runs/steady/sd", "steady", "sd", 0.02);
+  make_run(dir / "runs/steady/lio", "steady", "lio", 0.05);
+  io::write_point_cloud(dir / "runs/steady/sd/map.ply", large_map(), io::PointCloudFormat::kPly);
+  io::PointCloud grey = large_map();
+  grey.rgb.clear();
+  grey.intensity.assign(grey.size(), 3.F);
+  io::write_point_cloud(dir / "runs/steady/lio/map.pcd", grey, io::PointCloudFormat::kPcd);
+  const auto runs = collect_runs({dir / "runs"});
+  const ReportTables tables = make_tables(runs);
+  const nlohmann::json data = plot_data(runs, tables);
+  for (const auto& r : data["runs"]) {
+    ASSERT_TRUE(r.contains("map")) << r["configuration"];
+    EXPECT_EQ(r["map"]["points"], 300000);
+    EXPECT_EQ(r["map"]["shown"], 20000);
+    EXPECT_EQ(r["map"]["x"].size(), 20000U);
+    EXPECT_EQ(r["map"]["colour"], r["configuration"] == "sd" ? "rgb" : "intensity");
+    EXPECT_TRUE(r["map"].contains("gt"));
+  }
+  write_report(runs, dir / "report");
+  ASSERT_EQ(std::system("command -v chromium >/dev/null 2>&1"), 0)
+      << "chromium is needed for this test (Debian package 'chromium', listed in deps/debian-packages.txt)";
+  const std::string dom = run_chromium_webgl(dir / "report/index.html", dir / "chromium-profile");
+  EXPECT_EQ(dom.find("data-error=\""), std::string::npos) << dom.substr(0, 2000);
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(dom, m, std::regex(R"re(data-maps="(\d+)")re"))) << dom.substr(0, 2000);
+  EXPECT_EQ(m[1], "1");  // one 3-D view for the sequence, both runs in it
+  const auto attribute = [&](const std::string& name) {
+    std::smatch a;
+    if (!std::regex_search(dom, a, std::regex(name + R"re(="([0-9.a-z]+)")re"))) return std::string("missing");
+    return a[1].str();
+  };
+  const std::string expected = attribute("data-map-expected"), drawn = attribute("data-map-drawn");
+  ASSERT_NE(attribute("data-map-render-ms"), "missing") << dom.substr(0, 4000);
+  ASSERT_NE(attribute("data-map-ink"), "missing") << dom.substr(0, 4000);
+  const int render_ms = std::stoi(attribute("data-map-render-ms"));
+  const double ink = std::stod(attribute("data-map-ink"));
+  std::printf("3-D view: %s of %s points drawn, rendered in %d ms, %.1f %% of the picture drawn\n", drawn.c_str(),
+              expected.c_str(), render_ms, 100.0 * ink);
+  EXPECT_EQ(expected, "20000");
+  EXPECT_EQ(drawn, "20000");  // the first run's map, all its subsampled points
+  // Target: 5 s on an idle machine; on a loaded one (CI beside other jobs) the
+  // limit grows with the load per core.
+  double load = 0.0;
+  if (std::FILE* f = std::fopen("/proc/loadavg", "r")) {
+    if (std::fscanf(f, "%lf", &load) != 1) load = 0.0;
+    std::fclose(f);
+  }
+  const double per_core = load / std::max(1U, std::thread::hardware_concurrency());
+  EXPECT_LT(render_ms, 5000.0 * std::max(1.0, per_core)) << "load per core " << per_core;
+  EXPECT_GT(ink, 0.03);  // not blank
+  fs::remove_all(dir);
 }
 
 }  // namespace
