@@ -1,16 +1,20 @@
 #!/usr/bin/env bash
 # Installs (or, with --check, lists) the Debian packages hylivo needs.
-#   scripts/install-deps.sh          install what is missing (needs root)
-#   scripts/install-deps.sh --check  print the missing packages, exit 1 if any
+#   scripts/install-deps.sh [LIST]          install what is missing (needs root)
+#   scripts/install-deps.sh --check [LIST]  print the missing packages, exit 1 if any
+# LIST: a package list, deps/debian-packages.txt by default (deps/ros-packages.txt: `hylivo ros`).
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
-mapfile -t wanted < <(grep -v -E '^\s*(#|$)' "$here/deps/debian-packages.txt")
+check=false
+[[ "${1:-}" == "--check" ]] && { check=true; shift; }
+list=${1:-$here/deps/debian-packages.txt}
+mapfile -t wanted < <(grep -v -E '^\s*(#|$)' "$list")
 missing=()
 for p in "${wanted[@]}"; do
   status=$(dpkg-query -W -f='${db:Status-Status}' "$p" 2>/dev/null || true)
   [[ "$status" == "installed" ]] || missing+=("$p")
 done
-if [[ "${1:-}" == "--check" ]]; then
+if $check; then
   ((${#missing[@]} == 0)) && exit 0
   printf '%s\n' "${missing[@]}"
   exit 1

@@ -17,6 +17,13 @@ target_link_libraries(hylivo PRIVATE
   hylivo::common hylivo::config hylivo::io hylivo::pipeline hylivo::sim hylivo::eval
   hylivo::features hylivo::glue hylivo::bench)
 hylivo_warnings(hylivo)
+# `hylivo ros`: the live node where Debian's ROS1 packages were found (src/ros).
+if(TARGET hylivo::ros)
+  target_sources(hylivo PRIVATE cmd_ros.cpp)
+  target_link_libraries(hylivo PRIVATE hylivo::ros)
+else()
+  target_sources(hylivo PRIVATE cmd_ros_unavailable.cpp)
+endif()
 target_compile_definitions(hylivo PRIVATE HYLIVO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 if(HYLIVO_BUILD_TESTS)
