@@ -1,6 +1,7 @@
 #include <hylivo/pipeline/map_builder.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -18,7 +19,8 @@ namespace {
 constexpr int kZScale = 4;
 constexpr int kMaxSplatRadius = 8;  ///< z-buffer pixels
 constexpr float kMinDepthM = 0.1F;
-constexpr std::size_t kMinSlots = 1 << 16;
+/// Initial grid: 2^18 voxels (12 MB), 2^19 slots (8 MB); a 6 s indoor run has ~2^18 voxels.
+constexpr std::size_t kInitialVoxels = 1 << 18;
 
 std::int64_t voxel_key(const Eigen::Vector3f& p, float inv_voxel) {
   const auto ix = static_cast<std::int64_t>(std::floor(p.x() * inv_voxel));
@@ -80,7 +82,8 @@ MapBuilder::MapBuilder(const Config& config)
     T_cam_imu_ = config.sensors.camera.T_cam_lidar * T_il.inverse();
     zbuffer_.resize(static_cast<std::size_t>((camera_->width() / kZScale + 1) * (camera_->height() / kZScale + 1)));
   }
-  slots_.assign(kMinSlots, 0);
+  voxels_.reserve(std::min(kInitialVoxels, max_points_));
+  slots_.assign(2 * kInitialVoxels, Slot{0, 0});
 }
 
 MapBuilder::~MapBuilder() = default;
@@ -90,29 +93,27 @@ void MapBuilder::warn_once(const std::string& message) {
 }
 
 void MapBuilder::grow() {
-  std::vector<std::uint32_t> bigger(slots_.size() * 2, 0);
+  std::vector<Slot> bigger(slots_.size() * 2, Slot{0, 0});
   const std::size_t mask = bigger.size() - 1;
   for (std::size_t i = 0; i < voxels_.size(); ++i) {
     std::size_t h = slot_of(voxels_[i].key, mask);
-    while (bigger[h] != 0) h = (h + 1) & mask;
-    bigger[h] = static_cast<std::uint32_t>(i + 1);
+    while (bigger[h].index != 0) h = (h + 1) & mask;
+    bigger[h] = {voxels_[i].key, static_cast<std::uint32_t>(i + 1)};
   }
   slots_.swap(bigger);
 }
 
-/// Index of the voxel of `key`, created if new; UINT32_MAX past the point budget.
-std::uint32_t MapBuilder::find_or_insert(std::int64_t key) {
+/// Index of the voxel of `key` (probing from slot h), created if new; kNone past the point budget.
+std::uint32_t MapBuilder::find_or_insert(std::int64_t key, std::size_t h) {
   const std::size_t mask = slots_.size() - 1;
-  std::size_t h = slot_of(key, mask);
-  while (slots_[h] != 0) {
-    const std::uint32_t i = slots_[h] - 1;
-    if (voxels_[i].key == key) return i;
+  while (slots_[h].index != 0) {
+    if (slots_[h].key == key) return slots_[h].index - 1;
     h = (h + 1) & mask;
   }
-  if (voxels_.size() >= max_points_) return std::numeric_limits<std::uint32_t>::max();
+  if (voxels_.size() >= max_points_) return kNone;
   voxels_.push_back({key, Eigen::Vector3f::Zero(), 0.F, Eigen::Vector3f::Zero(), 0, 0, 0});
   const auto index = static_cast<std::uint32_t>(voxels_.size() - 1);
-  slots_[h] = index + 1;
+  slots_[h] = {key, index + 1};
   if (2 * voxels_.size() > slots_.size()) grow();
   return index;
 }
@@ -123,26 +124,40 @@ void MapBuilder::add(const RegisteredScan& scan) {
   touched_.clear();
   const auto& points = *scan.points_world;
   const auto& intensity = *scan.intensity;
-  std::int64_t last_key = std::numeric_limits<std::int64_t>::min();
-  std::uint32_t last = 0;
   std::size_t dropped = 0;
-  for (std::size_t k = 0; k < points.size(); ++k) {
-    const std::int64_t key = voxel_key(points[k], inv_voxel_);
-    if (key != last_key) {  // neighbouring returns mostly share a voxel
-      last_key = key;
-      last = find_or_insert(key);
+  // In batches: hash all, prefetch their slots, probe, prefetch the voxels,
+  // update. The grid is far larger than the caches; this hides most misses.
+  constexpr std::size_t kBatch = 64;
+  std::array<std::int64_t, kBatch> keys{};
+  std::array<std::size_t, kBatch> hashes{};
+  std::array<std::uint32_t, kBatch> found{};
+  for (std::size_t begin = 0; begin < points.size(); begin += kBatch) {
+    const std::size_t n = std::min(kBatch, points.size() - begin);
+    const std::size_t mask = slots_.size() - 1;
+    for (std::size_t j = 0; j < n; ++j) {
+      keys[j] = voxel_key(points[begin + j], inv_voxel_);
+      hashes[j] = slot_of(keys[j], mask);
+      __builtin_prefetch(&slots_[hashes[j]]);
     }
-    if (last == std::numeric_limits<std::uint32_t>::max()) {
-      ++dropped;
-      continue;
+    for (std::size_t j = 0; j < n; ++j) {
+      // A grow() inside the batch changes the table size: hash again then.
+      const std::size_t h = slots_.size() - 1 == mask ? hashes[j] : slot_of(keys[j], slots_.size() - 1);
+      found[j] = find_or_insert(keys[j], h);
+      if (found[j] != kNone) __builtin_prefetch(&voxels_[found[j]]);
     }
-    Voxel& v = voxels_[last];
-    v.sum += points[k] - voxel_corner(key, voxel_m_);
-    v.intensity_sum += intensity[k];
-    ++v.count;
-    if (v.last_step != step_) {
-      v.last_step = step_;
-      touched_.push_back(last);
+    for (std::size_t j = 0; j < n; ++j) {
+      if (found[j] == kNone) {
+        ++dropped;
+        continue;
+      }
+      Voxel& v = voxels_[found[j]];
+      v.sum += points[begin + j] - voxel_corner(keys[j], voxel_m_);
+      v.intensity_sum += intensity[begin + j];
+      ++v.count;
+      if (v.last_step != step_) {
+        v.last_step = step_;
+        touched_.push_back(found[j]);
+      }
     }
   }
   stats_.returns += points.size() - dropped;
@@ -261,7 +276,7 @@ MapStats MapBuilder::stats() const {
     s.points += v.count > 0 ? 1 : 0;
     s.coloured_points += v.views > 0 ? 1 : 0;
   }
-  s.memory_mb = static_cast<double>(voxels_.capacity() * sizeof(Voxel) + slots_.capacity() * sizeof(std::uint32_t) +
+  s.memory_mb = static_cast<double>(voxels_.capacity() * sizeof(Voxel) + slots_.capacity() * sizeof(Slot) +
                                     touched_.capacity() * sizeof(std::uint32_t) +
                                     projected_.capacity() * sizeof(Projected)) /
                 (1024.0 * 1024.0);

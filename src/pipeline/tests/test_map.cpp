@@ -165,7 +165,9 @@ TEST(MapBuilder, OnePointPerVoxelAtTheCentroidWhateverTheScanCount) {
   MapBuilder map(map_config(MapMode::kLidar));
   Scan s;
   add_wall(s, 3.05F, 1.0F, 0.025F, 10.F);  // 4 x 4 returns per 0.1 m voxel
-  for (int k = 0; k < 20; ++k) map.add(s.view());  // the same surface seen again does not grow the map
+  map.add(s.view());
+  const double memory_mb = map.stats().memory_mb;
+  for (int k = 1; k < 20; ++k) map.add(s.view());  // the same surface seen again does not grow the map
   const io::PointCloud c = map.cloud();
   EXPECT_FALSE(map.coloured());
   EXPECT_FALSE(c.has_colour());
@@ -178,7 +180,7 @@ TEST(MapBuilder, OnePointPerVoxelAtTheCentroidWhateverTheScanCount) {
     EXPECT_EQ(c.weight[i], 16U * 20U);
   }
   EXPECT_EQ(map.stats().returns, s.points.size() * 20);
-  EXPECT_LT(map.stats().memory_mb, 2.0);
+  EXPECT_EQ(map.stats().memory_mb, memory_mb);
 }
 
 TEST(MapBuilder, PointBudgetDropsNewVoxelsWithAWarning) {

@@ -71,7 +71,8 @@ class MapBuilder {
     std::uint32_t last_step;
     std::uint16_t views;
   };
-  std::uint32_t find_or_insert(std::int64_t key);
+  static constexpr std::uint32_t kNone = 0xFFFFFFFFU;
+  std::uint32_t find_or_insert(std::int64_t key, std::size_t slot);
   void grow();
   void colour(const RegisteredScan& scan);
   void warn_once(const std::string& message);
@@ -86,7 +87,11 @@ class MapBuilder {
   std::unique_ptr<vio::Camera> camera_;  ///< at the images' own size
   Eigen::Matrix4d T_cam_imu_ = Eigen::Matrix4d::Identity();
   std::vector<Voxel> voxels_;
-  std::vector<std::uint32_t> slots_;  ///< open addressing: voxel index + 1, 0 empty
+  struct Slot {
+    std::int64_t key;
+    std::uint32_t index;  ///< voxel index + 1; 0: empty
+  };
+  std::vector<Slot> slots_;  ///< open addressing, linear probing, load <= 1/2
   std::uint32_t step_ = 0;
   std::vector<std::uint32_t> touched_;
   std::vector<float> zbuffer_;
