@@ -1,7 +1,7 @@
 hylivo_library(pipeline
-  SOURCES config.cpp run_folder.cpp odometry.cpp frontends.cpp scan_register.cpp map_builder.cpp
+  SOURCES config.cpp run_folder.cpp odometry.cpp frontends.cpp scan_register.cpp map_builder.cpp map_worker.cpp
   PUBLIC_DEPS hylivo::common hylivo::config hylivo::io hylivo::lio hylivo::vio hylivo::features hylivo::glue hylivo::hybrid nlohmann_json::nlohmann_json
-  PRIVATE_DEPS TBB::tbb)
+  PRIVATE_DEPS TBB::tbb Threads::Threads)
 
 hylivo_test(odometry SOURCES tests/test_odometry.cpp DEPS hylivo::pipeline hylivo::lio_testing TIMEOUT 120)
 hylivo_test(map SOURCES tests/test_map.cpp DEPS hylivo::pipeline nlohmann_json::nlohmann_json TIMEOUT 60)

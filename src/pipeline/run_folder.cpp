@@ -85,11 +85,21 @@ void RunFolder::on_frame(const FrameStats& stats) {
 void RunFolder::enable_map(const Config& config) {
   map_format_ = config.run.map_format;
   map_.reset();
-  if (config.run.map != MapMode::kNone) map_ = std::make_unique<MapBuilder>(config);
+  if (config.run.map != MapMode::kNone) map_ = std::make_unique<MapWorker>(config);
 }
 
 void RunFolder::on_scan(const RegisteredScan& scan) {
   if (map_) map_->add(scan);
+}
+
+void RunFolder::end_map_scans() noexcept {
+  if (!map_) return;
+  try {
+    (void)map_->finish();
+  } catch (...) {
+    // the error comes again from write_map()
+  }
+  map_->on_scan(nullptr);
 }
 
 std::string map_file_name(io::PointCloudFormat format) {
@@ -99,13 +109,14 @@ std::string map_file_name(io::PointCloudFormat format) {
 nlohmann::json RunFolder::write_map() {
   if (!map_) return nullptr;
   Stopwatch sw;
-  const io::PointCloud cloud = map_->cloud();
+  const MapBuilder& map = map_->finish();
+  const io::PointCloud cloud = map.cloud();
   const std::string name = map_file_name(map_format_);
   io::write_point_cloud(dir_ / name, cloud, map_format_);
-  const MapStats s = map_->stats();
+  const MapStats s = map.stats();
   return {{"file", name},
-          {"mode", map_->coloured() ? "coloured" : "lidar"},
-          {"voxel_m", map_->voxel_m()},
+          {"mode", map.coloured() ? "coloured" : "lidar"},
+          {"voxel_m", map.voxel_m()},
           {"points", s.points},
           {"coloured_points", s.coloured_points},
           {"images", s.images},
@@ -114,7 +125,7 @@ nlohmann::json RunFolder::write_map() {
           {"accumulate_s", s.accumulate_ms * 1e-3},
           {"write_s", sw.elapsed_ms() * 1e-3},
           {"memory_mb", s.memory_mb},
-          {"warnings", map_->warnings()}};
+          {"warnings", map.warnings()}};
 }
 
 ColumnSummary summarize(std::vector<double> values) {

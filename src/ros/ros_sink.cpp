@@ -2,6 +2,27 @@
 
 namespace hylivo::ros1 {
 
+namespace {
+void publish(RosTransport& transport, TimeNs stamp, const io::PointCloud& voxels) {
+  RosCloud c;
+  c.stamp_ns = stamp;
+  c.size = voxels.size();
+  c.xyz = voxels.xyz.empty() ? nullptr : voxels.xyz.front().data();
+  c.rgb = voxels.has_colour() ? voxels.rgb.front().data() : nullptr;
+  c.intensity = voxels.intensity.empty() ? nullptr : voxels.intensity.data();
+  transport.publish_cloud(c);
+}
+}  // namespace
+
+RosSink::RosSink(RosTransport& transport, const NodeOptions& options, pipeline::RunFolder& folder)
+    : transport_(transport), options_(options), folder_(folder) {
+  if (folder_.has_map()) {
+    folder_.on_map_scan([this](TimeNs stamp, const pipeline::MapBuilder& map) {
+      if (transport_.cloud_wanted()) publish(transport_, stamp, map.last_scan());
+    });
+  }
+}
+
 void RosSink::on_pose(const StampedPose& pose) {
   folder_.on_pose(pose);
   RosPose p;
@@ -19,22 +40,13 @@ void RosSink::on_pose(const StampedPose& pose) {
 }
 
 void RosSink::on_scan(const pipeline::RegisteredScan& scan) {
-  folder_.on_scan(scan);
-  if (!transport_.cloud_wanted()) return;  // nobody listens: no message to build
-  RosCloud c;
+  folder_.on_scan(scan);  // with a map, published from the map's thread
+  if (folder_.has_map() || !transport_.cloud_wanted()) return;
+  RosCloud c;  // run.map: none: the raw registered returns
   c.stamp_ns = scan.stamp;
-  io::PointCloud voxels;
-  if (const pipeline::MapBuilder* map = folder_.map(); map != nullptr) {
-    voxels = map->last_scan();
-    c.size = voxels.size();
-    c.xyz = voxels.xyz.empty() ? nullptr : voxels.xyz.front().data();
-    c.rgb = voxels.has_colour() ? voxels.rgb.front().data() : nullptr;
-    c.intensity = voxels.intensity.empty() ? nullptr : voxels.intensity.data();
-  } else {
-    c.size = scan.points_world->size();
-    c.xyz = c.size > 0 ? scan.points_world->front().data() : nullptr;
-    c.intensity = c.size > 0 ? scan.intensity->data() : nullptr;
-  }
+  c.size = scan.points_world->size();
+  c.xyz = c.size > 0 ? scan.points_world->front().data() : nullptr;
+  c.intensity = c.size > 0 ? scan.intensity->data() : nullptr;
   transport_.publish_cloud(c);
 }
 

@@ -13,8 +13,11 @@ namespace hylivo::ros1 {
 
 class RosSink final : public pipeline::OutputSink {
  public:
-  RosSink(RosTransport& transport, const NodeOptions& options, pipeline::RunFolder& folder)
-      : transport_(transport), options_(options), folder_(folder) {}
+  /// With a map, the step's voxels are published from the map's thread as it takes them.
+  RosSink(RosTransport& transport, const NodeOptions& options, pipeline::RunFolder& folder);
+  ~RosSink() override { folder_.end_map_scans(); }
+  RosSink(const RosSink&) = delete;
+  RosSink& operator=(const RosSink&) = delete;
 
   void on_pose(const StampedPose& pose) override;
   void on_frame(const FrameStats& stats) override { folder_.on_frame(stats); }

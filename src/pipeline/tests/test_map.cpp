@@ -14,6 +14,7 @@
 #include <hylivo/common/error.hpp>
 #include <hylivo/io/point_cloud_file.hpp>
 #include <hylivo/pipeline/map_builder.hpp>
+#include <hylivo/pipeline/map_worker.hpp>
 
 namespace hylivo::pipeline {
 namespace {
@@ -251,6 +252,32 @@ TEST(MapBuilder, ColoursVisibleVoxelsFromTheImageAndSkipsHiddenOnes) {
   map.add(s.view(&small));
   ASSERT_EQ(map.warnings().size(), 1U);
   EXPECT_NE(map.warnings()[0].find("do not match the camera calibration"), std::string::npos);
+}
+
+// On its own thread the map is the same, and each step's voxels come back in order.
+TEST(MapWorker, SameMapAsTheBuilderAndEveryScanReported) {
+  const Config cfg = map_config(MapMode::kColoured);
+  MapBuilder direct(cfg);
+  MapWorker worker(cfg);
+  std::vector<std::pair<TimeNs, std::size_t>> reported;
+  worker.on_scan([&](TimeNs stamp, const MapBuilder& m) { reported.emplace_back(stamp, m.last_scan().size()); });
+  ImageFrame image;
+  image.image = cv::Mat(48, 64, CV_8UC1, cv::Scalar(90));
+  for (int k = 0; k < 30; ++k) {
+    Scan s;
+    add_wall(s, 2.0F + 0.05F * static_cast<float>(k), 1.0F, 0.05F, static_cast<float>(k));
+    RegisteredScan view = s.view(k % 2 == 0 ? &image : nullptr);
+    view.stamp = k;
+    direct.add(view);
+    worker.add(view);  // copies: `s` goes away now
+  }
+  const io::PointCloud a = direct.cloud(), b = worker.finish().cloud();
+  expect_same(a, b);
+  ASSERT_EQ(reported.size(), 30U);
+  for (std::size_t k = 0; k < reported.size(); ++k) {
+    EXPECT_EQ(reported[k].first, static_cast<TimeNs>(k));
+    EXPECT_EQ(reported[k].second, 400U);  // 20 x 20 voxels a wall
+  }
 }
 
 TEST(MapBuilder, DownsampleMergesWithTheWeights) {

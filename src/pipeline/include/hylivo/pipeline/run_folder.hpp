@@ -13,7 +13,7 @@
 #include <hylivo/common/frame_stats.hpp>
 #include <hylivo/io/trajectory_io.hpp>
 #include <hylivo/pipeline/config.hpp>
-#include <hylivo/pipeline/map_builder.hpp>
+#include <hylivo/pipeline/map_worker.hpp>
 #include <hylivo/pipeline/output_sink.hpp>
 
 namespace hylivo::pipeline {
@@ -36,15 +36,21 @@ class RunFolder final : public OutputSink {
   void on_pose(const StampedPose& pose) override;
   void on_frame(const FrameStats& stats) override;
 
-  /// Accumulates the map of run.map (nothing for `none`) from the scans of the run.
+  /// Accumulates the map of run.map (nothing for `none`) from the scans of the
+  /// run, on its own thread (MapWorker).
   void enable_map(const Config& config);
   [[nodiscard]] bool wants_scans() const override { return map_ != nullptr; }
   void on_scan(const RegisteredScan& scan) override;
   /// Writes map.ply / map.pcd (when enabled) and returns the summary.json
   /// entry (null without a map). Throws Error(kIo) when it cannot write.
   nlohmann::json write_map();
-  /// The map being accumulated (nullptr for run.map: none).
-  [[nodiscard]] const MapBuilder* map() const { return map_.get(); }
+  /// Whether a map is accumulated (run.map is not none).
+  [[nodiscard]] bool has_map() const { return map_ != nullptr; }
+  /// Called on the map's thread with each step's voxels (before the first scan; needs has_map()).
+  void on_map_scan(MapWorker::ScanCallback callback) { map_->on_scan(std::move(callback)); }
+  /// Waits for the map to take every scan so far, then drops the callback
+  /// (its owner goes away; no scan may come after).
+  void end_map_scans() noexcept;
 
   [[nodiscard]] std::size_t steps() const { return steps_; }
   [[nodiscard]] std::size_t camera_steps() const { return camera_steps_; }
@@ -63,7 +69,7 @@ class RunFolder final : public OutputSink {
   std::vector<std::vector<double>> columns_;
   std::size_t steps_ = 0;
   std::size_t camera_steps_ = 0;
-  std::unique_ptr<MapBuilder> map_;
+  std::unique_ptr<MapWorker> map_;
   io::PointCloudFormat map_format_ = io::PointCloudFormat::kPly;
 };
 
