@@ -25,3 +25,9 @@ if(HYLIVO_BUILD_TESTS)
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tests/live_vs_offline.sh $<TARGET_FILE:hylivo> ${CMAKE_CURRENT_BINARY_DIR}/ros_test_out)
   set_tests_properties(ros.live_matches_offline PROPERTIES TIMEOUT 240 LABELS unit)
 endif()
+if(HYLIVO_BUILD_TESTS)
+  add_test(NAME ros.cli_no_master COMMAND hylivo ros --config ${PROJECT_SOURCE_DIR}/config/subt_mrs_cave.yaml
+           --out ${CMAKE_CURRENT_BINARY_DIR}/ros_test_out/no_master)
+  set_tests_properties(ros.cli_no_master PROPERTIES ENVIRONMENT "ROS_MASTER_URI=http://127.0.0.1:1"
+                       PASS_REGULAR_EXPRESSION "hylivo ros: error: no ROS master at http://127.0.0.1:1" TIMEOUT 60)
+endif()
