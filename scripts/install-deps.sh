@@ -1,6 +1,5 @@
 #!/usr/bin/env bash
 # Installs (or, with --check, lists) the Debian packages hylivo needs.
-<<<<<<< HEAD
 #   scripts/install-deps.sh [LIST...]          install what is missing (needs root)
 #   scripts/install-deps.sh --check [LIST...]  print the missing packages, exit 1 if any
 # LIST: package lists, one name a line (default: deps/debian-packages.txt; optional
@@ -12,27 +11,12 @@ if [[ "${1:-}" == "--check" ]]; then check=1; shift; fi
 lists=("$@")
 ((${#lists[@]} > 0)) || lists=("$here/deps/debian-packages.txt")
 mapfile -t wanted < <(cat "${lists[@]}" | grep -v -E '^\s*(#|$)')
-=======
-#   scripts/install-deps.sh [LIST]          install what is missing (needs root)
-#   scripts/install-deps.sh --check [LIST]  print the missing packages, exit 1 if any
-# LIST: a package list, deps/debian-packages.txt by default (deps/ros-packages.txt: `hylivo ros`).
-set -euo pipefail
-here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
-check=false
-[[ "${1:-}" == "--check" ]] && { check=true; shift; }
-list=${1:-$here/deps/debian-packages.txt}
-mapfile -t wanted < <(grep -v -E '^\s*(#|$)' "$list")
->>>>>>> maps
 missing=()
 for p in "${wanted[@]}"; do
   status=$(dpkg-query -W -f='${db:Status-Status}' "$p" 2>/dev/null || true)
   [[ "$status" == "installed" ]] || missing+=("$p")
 done
-<<<<<<< HEAD
 if ((check)); then
-=======
-if $check; then
->>>>>>> maps
   ((${#missing[@]} == 0)) && exit 0
   printf '%s\n' "${missing[@]}"
   exit 1

@@ -10,7 +10,7 @@ void setup(CLI::App& app) {
   app.allow_extras();
   app.callback([] {
     fail(ErrorCode::kUsage, "this hylivo was built without ROS1; run it as './hylivo ros ...', which installs "
-                            "Debian's ROS1 packages (deps/ros-packages.txt) and rebuilds with the node");
+                            "Debian's ROS1 packages (deps/optional/ros.txt) and rebuilds with the node");
   });
 }
 

@@ -2,13 +2,8 @@ find_package(BZip2 REQUIRED)
 
 set(HYLIVO_IO_SOURCES
   trajectory_io.cpp geodesy.cpp navsat_enu.cpp message_definitions.cpp ros_serialize.cpp bag_writer.cpp
-<<<<<<< HEAD
   bag_scanner.cpp chunk_prefetcher.cpp bag_reader.cpp decode_basic.cpp decode_image.cpp decode_pointcloud2.cpp decode_lidar_packets.cpp
-  stream_checks.cpp sensor_stream.cpp bag_info.cpp)
-=======
-  bag_scanner.cpp bag_reader.cpp decode_basic.cpp decode_image.cpp decode_pointcloud2.cpp decode_lidar_packets.cpp
   stream_checks.cpp sensor_stream.cpp bag_info.cpp point_cloud_file.cpp)
->>>>>>> maps
 
 hylivo_library(io
   SOURCES ${HYLIVO_IO_SOURCES}

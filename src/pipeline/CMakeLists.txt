@@ -4,10 +4,8 @@ hylivo_library(pipeline
   PRIVATE_DEPS TBB::tbb Threads::Threads)
 
 hylivo_test(odometry SOURCES tests/test_odometry.cpp DEPS hylivo::pipeline hylivo::lio_testing TIMEOUT 120)
-<<<<<<< HEAD
 hylivo_test(light_switch SOURCES tests/test_light_switch.cpp DEPS hylivo::pipeline hylivo::sim hylivo::io
   LABELS e2e TIMEOUT 300)
-=======
 hylivo_test(map SOURCES tests/test_map.cpp DEPS hylivo::pipeline nlohmann_json::nlohmann_json TIMEOUT 60)
 # The map of a simulated run against the simulator's mesh and texture.
 hylivo_test(map_sim SOURCES tests/test_map_sim.cpp DEPS hylivo::pipeline hylivo::sim hylivo::eval yaml-cpp TIMEOUT 240)
@@ -17,4 +15,3 @@ if(HYLIVO_BUILD_TESTS)
   set_tests_properties(map.cli_no_map PROPERTIES PASS_REGULAR_EXPRESSION "hylivo map: error: .* holds no map")
   set_tests_properties(map.cli_bad_format PROPERTIES PASS_REGULAR_EXPRESSION "hylivo map: error: .*\\.ply or \\.pcd")
 endif()
->>>>>>> maps

@@ -1,5 +1,5 @@
 # The ROS1 node of `hylivo ros`, built only where Debian's roscpp and message
-# packages are installed (deps/ros-packages.txt; `./hylivo ros` installs them).
+# packages are installed (deps/optional/ros.txt; `./hylivo ros` installs them).
 find_package(PkgConfig QUIET)
 if(PkgConfig_FOUND)
   pkg_check_modules(HYLIVO_ROSCPP QUIET IMPORTED_TARGET roscpp topic_tools)
