@@ -1,4 +1,4 @@
-# The default benchmark (same as `hylivo bench --plan default`): the four
+# The default benchmark (same as `hylivo bench --plan default`): the five
 # simulated scenarios × every configuration. Models that are missing make
 # their configurations "skipped", not failed.
 name: default
@@ -8,3 +8,4 @@ sequences:
   - {name: quad, scenario: quad, seed: 1}
   - {name: cave, scenario: cave, seed: 1}
   - {name: valley, scenario: valley, seed: 1}
+  - {name: corridor, scenario: corridor, seed: 1}

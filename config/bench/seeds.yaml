@@ -5,10 +5,12 @@
 # 0.74 m), and three can mislead (a change better on seeds 1-3 was worse on 4
 # and 5), so compare configurations on the median and range of the seeds
 # table (report/seeds.md). xfeat_lg (≈ 0.2x real time here) is left out to keep
-# the plan near 40 minutes on 2 cores (simulation included).
+# the plan near 40 minutes on 2 cores (simulation included; the corridor, 40 s
+# sequences with light switches, adds about 15).
 name: seeds
 configurations: [lio, sd, orb_hd, xfeat_mnn]
 sequences:
   - {name: steady, scenario: steady, seeds: [1, 2, 3, 4, 5]}
   - {name: cave, scenario: cave, seeds: [1, 2, 3, 4, 5]}
   - {name: valley, scenario: valley, seeds: [1, 2, 3, 4, 5]}
+  - {name: corridor, scenario: corridor, seeds: [1, 2, 3, 4, 5]}

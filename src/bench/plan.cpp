@@ -106,7 +106,7 @@ Plan default_plan() {
   Plan plan;
   plan.name = "default";
   plan.configurations = all_configurations();
-  for (const char* scenario : {"steady", "quad", "cave", "valley"}) {
+  for (const char* scenario : {"steady", "quad", "cave", "valley", "corridor"}) {
     SequenceSpec s;
     s.name = scenario;
     s.scenario = scenario;

@@ -188,8 +188,8 @@ def main():
     dry = run(["snakemake", "--snakefile", snakefile, "--profile", os.path.join(source, "workflow/profiles/slurm"),
                "--dry-run", "--config", "plan=default", "out=default", f"hylivo={hylivo}"], "dry.log")
     jobs = dry_run_jobs(dry)
-    check(len(jobs.get("sequence", [])) == 4 and len(jobs.get("run", [])) == 28 and len(jobs.get("report", [])) == 1,
-          f"dry-run lists 4 sequences, 28 runs, 1 report (got { {k: len(v) for k, v in jobs.items()} })")
+    check(len(jobs.get("sequence", [])) == 5 and len(jobs.get("run", [])) == 35 and len(jobs.get("report", [])) == 1,
+          f"dry-run lists 5 sequences, 35 runs, 1 report (got { {k: len(v) for k, v in jobs.items()} })")
     for rule in ["sequence", "run", "report"]:
         for wildcards, resources in jobs.get(rule, []):
             for key in ["mem_mb=", "cpus_per_task=", "slurm_partition=", "runtime="]:
