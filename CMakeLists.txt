@@ -28,7 +28,7 @@ if(HYLIVO_BUILD_TESTS)
 endif()
 
 # Module order follows the dependency graph (each only uses those above it).
-set(HYLIVO_MODULES common config io lio vio features glue hybrid sim eval pipeline bench)
+set(HYLIVO_MODULES common config io lio vio features glue models hybrid sim eval pipeline bench)
 foreach(module IN LISTS HYLIVO_MODULES)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/${module}/CMakeLists.txt)
     add_subdirectory(src/${module})

@@ -2,15 +2,23 @@
 # Installs (or, with --check, lists) the Debian packages hylivo needs.
 #   scripts/install-deps.sh          install what is missing (needs root)
 #   scripts/install-deps.sh --check  print the missing packages, exit 1 if any
+#   scripts/install-deps.sh [--check] PACKAGE...  the same for these packages
+#     (a heavy optional one on first use, e.g. python3-torch for `hylivo models fetch`)
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
-mapfile -t wanted < <(grep -v -E '^\s*(#|$)' "$here/deps/debian-packages.txt")
+check=
+if [[ "${1:-}" == "--check" ]]; then check=1; shift; fi
+if (($# > 0)); then
+  wanted=("$@")
+else
+  mapfile -t wanted < <(grep -v -E '^\s*(#|$)' "$here/deps/debian-packages.txt")
+fi
 missing=()
 for p in "${wanted[@]}"; do
   status=$(dpkg-query -W -f='${db:Status-Status}' "$p" 2>/dev/null || true)
   [[ "$status" == "installed" ]] || missing+=("$p")
 done
-if [[ "${1:-}" == "--check" ]]; then
+if [[ -n "$check" ]]; then
   ((${#missing[@]} == 0)) && exit 0
   printf '%s\n' "${missing[@]}"
   exit 1

@@ -10,11 +10,12 @@ add_executable(hylivo
   cmd_models.cpp
   cmd_match.cpp
   cmd_bench.cpp
-  cmd_report.cpp)
+  cmd_report.cpp
+  missing_models.cpp)
 target_link_libraries(hylivo PRIVATE
   CLI11::CLI11 fmt::fmt
   hylivo::common hylivo::config hylivo::io hylivo::pipeline hylivo::sim hylivo::eval
-  hylivo::features hylivo::glue hylivo::bench)
+  hylivo::features hylivo::glue hylivo::models hylivo::bench)
 hylivo_warnings(hylivo)
 target_compile_definitions(hylivo PRIVATE HYLIVO_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 

@@ -1,4 +1,5 @@
 // hylivo bench: every (sequence, configuration) of a plan as its own `hylivo run`, then the report.
+#include <set>
 #include <string>
 
 #include <fmt/format.h>
@@ -23,10 +24,14 @@ void run_bench(const BenchArgs& a) {
   options.progress = bench::print_progress;
   const bench::BenchReport r = bench::run_and_report(plan, a.out, options);
   std::size_t ok = 0, failed = 0, skipped = 0;
+  std::set<std::string> skipped_configurations;
   for (const auto& run : r.result.runs) {
     ok += run.status == "ok";
     failed += run.status == "failed";
     skipped += run.status == "skipped";
+    if (run.status == "skipped" && skipped_configurations.insert(run.configuration).second) {
+      fmt::print("{}\n", skipped_configuration_line(run.configuration, run.reason));
+    }
   }
   fmt::print("\n{}\n{} runs: {} ok, {} failed, {} skipped (models missing)\nreport: {}\n",
              r.tables.accuracy_markdown, r.result.runs.size(), ok, failed, skipped,

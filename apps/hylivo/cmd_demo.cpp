@@ -31,7 +31,7 @@ void run_demo(const DemoArgs& a) {
   const bench::BenchReport r = bench::run_and_report(plan, a.out, options);
   fmt::print("\nAPE translation after SE(3) alignment (m):\n{}\n", r.tables.accuracy_markdown);
   for (const auto& run : r.result.runs) {
-    if (run.status == "skipped") fmt::print("skipped {}: {}\n", run.configuration, run.reason);
+    if (run.status == "skipped") fmt::print("{}\n", skipped_configuration_line(run.configuration, run.reason));
     if (run.status == "failed") fmt::print("FAILED  {}: {}\n", run.configuration, run.reason);
   }
   fmt::print("report: {}\n", (r.report_dir / "index.html").string());

@@ -28,4 +28,8 @@ std::vector<CommandSpec>& commands();
 /// Exit code a command asks for without an error (e.g. eval thresholds); 0 by default.
 int& exit_code();
 
+/// "skipped sp_sg: models superpoint, superglue_outdoor missing; get them with: hylivo models fetch superpoint
+/// superglue_outdoor" (missing_models.cpp); `reason` where the configuration's models are all found.
+std::string skipped_configuration_line(const std::string& configuration, const std::string& reason);
+
 }  // namespace hylivo::cli

@@ -34,7 +34,7 @@ hylivo_benchmark(features SOURCES bench/bench_features.cpp DEPS hylivo::features
 
 # Smoke tests of the CLI commands of this module (apps/hylivo/cmd_models.cpp, cmd_match.cpp).
 if(HYLIVO_BUILD_TESTS)
-  set(_images ${PROJECT_SOURCE_DIR}/../shared/testdata/superpoint)
+  set(_images ${PROJECT_SOURCE_DIR}/testdata/images)
   add_test(NAME features.cli.models COMMAND hylivo models --no-checksum)
   set_tests_properties(features.cli.models PROPERTIES
     PASS_REGULAR_EXPRESSION "superpoint +(found|MISSING).*superpoint_lightglue +(found|MISSING)")

@@ -9,11 +9,11 @@ namespace hylivo::features {
 namespace {
 // Matcher names superglue / lightglue / lighterglue are registered by the glue module.
 constexpr std::array kPairs{
-    PairSpec{"orb_hd", "orb", "hamming"},
-    PairSpec{"sp_sg", "superpoint", "superglue"},
-    PairSpec{"sp_lg", "superpoint", "lightglue"},
-    PairSpec{"xfeat_mnn", "xfeat", "mnn"},
-    PairSpec{"xfeat_lg", "xfeat", "lighterglue"},
+    PairSpec{"orb_hd", "orb", "hamming", {}},
+    PairSpec{"sp_sg", "superpoint", "superglue", {"superpoint", "superglue_outdoor"}},
+    PairSpec{"sp_lg", "superpoint", "lightglue", {"superpoint", "superpoint_lightglue"}},
+    PairSpec{"xfeat_mnn", "xfeat", "mnn", {"xfeat", ""}},
+    PairSpec{"xfeat_lg", "xfeat", "lighterglue", {"xfeat", "lighterglue"}},
 };
 }  // namespace
 

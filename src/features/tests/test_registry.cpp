@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include <hylivo/common/error.hpp>
+#include <hylivo/features/models.hpp>
 #include <hylivo/features/pairs.hpp>
 #include <hylivo/features/registry.hpp>
 
@@ -58,6 +59,20 @@ TEST(Pairs, TableNamesTheFrontends) {
   EXPECT_EQ(find_pair("xfeat_mnn").matcher, "mnn");
   EXPECT_EQ(find_pair("sp_lg").matcher, "lightglue");
   EXPECT_THROW((void)find_pair("sift_flann"), Error);
+}
+
+// What each pair needs is what its extractor and matcher look up (src/glue/register.cpp).
+TEST(Pairs, ModelsAreKnownKeys) {
+  for (const PairSpec& pair : pair_specs()) {
+    for (const std::string_view key : pair.models) {
+      if (!key.empty()) {
+        EXPECT_EQ(model_spec(key).key, key) << pair.name;
+      }
+    }
+  }
+  EXPECT_EQ(find_pair("sp_sg").models[1], "superglue_outdoor");
+  EXPECT_EQ(find_pair("sp_lg").models[1], "superpoint_lightglue");
+  EXPECT_TRUE(find_pair("orb_hd").models[0].empty());
 }
 
 }  // namespace

@@ -6,6 +6,8 @@
 #include <hylivo/common/error.hpp>
 #include <hylivo/features/safetensors.hpp>
 
+#include "reference.hpp"
+
 namespace hylivo::features {
 namespace {
 
@@ -89,8 +91,8 @@ TEST(SafeTensors, MissingFileIsFileNotFound) {
 }
 
 TEST(SafeTensors, ReadsTheSharedReferenceTensors) {
-  const std::filesystem::path path = std::filesystem::path(HYLIVO_SHARED_DIR) / "testdata/superpoint/sparse.safetensors";
-  if (!std::filesystem::exists(path)) GTEST_SKIP() << "reference tensors not found at " << path;
+  HYLIVO_REQUIRE_TESTDATA("superpoint/sparse.safetensors");
+  const std::filesystem::path path = testing::testdata("superpoint/sparse.safetensors");
   const SafeTensors st = SafeTensors::load(path);
   EXPECT_EQ(st.info("keypoints1").shape, (std::vector<std::int64_t>{1073, 3}));
   EXPECT_EQ(st.info("matches").dtype, DType::kI64);

@@ -47,7 +47,18 @@ class SuperPointReference : public ::testing::Test {
     static SuperPointExtractor instance(require_model("superpoint", FeaturesConfig{}), FeaturesConfig{});
     return instance;
   }
-  void SetUp() override { HYLIVO_REQUIRE_REFERENCE("superpoint", "superpoint"); }
+  void SetUp() override {
+    HYLIVO_REQUIRE_TESTDATA("superpoint/dense_image1_ort.safetensors");
+    HYLIVO_REQUIRE_TESTDATA("superpoint/sparse.safetensors");
+    HYLIVO_REQUIRE_MODEL("superpoint");
+    // The reference tensors come from the fp16-stored superpoint_v1 weights of ../shared/models.
+    const auto path = *find_model("superpoint", FeaturesConfig{});
+    if (sha256_file(path) != kReferenceWeights) {
+      GTEST_SKIP() << "superpoint model " << path << " is not the one the reference was computed with (sha256 "
+                   << kReferenceWeights << ", ../shared/models/superpoint/superpoint_v1.onnx)";
+    }
+  }
+  static constexpr const char* kReferenceWeights = "a3fe76905c330d5d581fb460341c995611c4bd638f76af01d4636b87044bba74";
 };
 
 TEST_F(SuperPointReference, DenseOutputsMatchOnnxRuntime) {

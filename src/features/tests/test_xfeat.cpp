@@ -74,7 +74,7 @@ class XFeatReference : public ::testing::Test {
     static XFeatExtractor instance(require_model("xfeat", config), config);
     return instance;
   }
-  void SetUp() override { HYLIVO_REQUIRE_REFERENCE("xfeat", "xfeat"); }
+  void SetUp() override { HYLIVO_REQUIRE_MODEL("xfeat"); }
 };
 
 TEST_F(XFeatReference, DenseOutputsMatchOnnxRuntime) {

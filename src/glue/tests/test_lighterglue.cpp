@@ -15,8 +15,21 @@ using testing::max_abs_diff;
 using testing::testdata;
 
 LightGlueWeights lighterglue_weights() {
-  return LightGlueWeights::from_tensors(
-      from_lightglue_onnx(load_tensor_map(testdata("lighterglue/lighterglue_L3.safetensors"))));
+  return LightGlueWeights::from_tensors(from_lightglue_onnx(load_tensor_map(testing::lighterglue_weights_file())));
+}
+
+// The reference inputs are the first 1024 rows of the XFeat reference (the
+// repository keeps only those); the full set's own inputs file says so.
+TEST(LighterGlue, InputsAreTheTopXFeatRows) {
+  HYLIVO_REQUIRE_TESTDATA("lighterglue/inputs.safetensors");
+  const auto inputs = features::SafeTensors::load(testdata("lighterglue/inputs.safetensors"));
+  const testing::LighterGlueReferenceInputs derived;
+  EXPECT_EQ(matrix(inputs, "keypoints0_pixels"), derived.keypoints0);
+  EXPECT_EQ(matrix(inputs, "keypoints1_pixels"), derived.keypoints1);
+  EXPECT_EQ(matrix(inputs, "desc0"), derived.desc0);
+  EXPECT_EQ(matrix(inputs, "desc1"), derived.desc1);
+  EXPECT_EQ(inputs.i64("image_size")[0], 640);
+  EXPECT_EQ(inputs.i64("image_size")[1], 480);
 }
 
 TEST(LighterGlue, OnnxNamesMapToTheOfficialModule) {
@@ -31,7 +44,7 @@ TEST(LighterGlue, OnnxNamesMapToTheOfficialModule) {
 }
 
 TEST(LighterGlue, ReproducesOnnxRuntime) {
-  const auto inputs = features::SafeTensors::load(testdata("lighterglue/inputs.safetensors"));
+  const testing::LighterGlueReferenceInputs in;
   const auto outputs = features::SafeTensors::load(testdata("lighterglue/outputs.safetensors"));
   const auto inter = features::SafeTensors::load(testdata("lighterglue/intermediates.safetensors"));
   // The ONNX graph applies no threshold and has no adaptive depth/width.
@@ -41,25 +54,24 @@ TEST(LighterGlue, ReproducesOnnxRuntime) {
     desc0.emplace_back(view.desc0);
     desc1.emplace_back(view.desc1);
   });
-  const MatrixRM k0 = matrix(inputs, "keypoints0_pixels");
-  const MatrixRM k1 = matrix(inputs, "keypoints1_pixels");
-  const MatrixRM d0 = matrix(inputs, "desc0");
-  const MatrixRM d1 = matrix(inputs, "desc1");
-  const auto size = inputs.i64("image_size");
-  const auto w = static_cast<float>(size[0]);
-  const auto h = static_cast<float>(size[1]);
+  const MatrixRM& k0 = in.keypoints0;
+  const MatrixRM& k1 = in.keypoints1;
+  const MatrixRM& d0 = in.desc0;
+  const MatrixRM& d1 = in.desc1;
   MatchResult result;
-  glue.match({{k0.data(), k0.rows(), 2}, {d0.data(), d0.rows(), d0.cols()}, w, h},
-             {{k1.data(), k1.rows(), 2}, {d1.data(), d1.rows(), d1.cols()}, w, h}, result);
+  glue.match({{k0.data(), k0.rows(), 2}, {d0.data(), d0.rows(), d0.cols()}, in.width, in.height},
+             {{k1.data(), k1.rows(), 2}, {d1.data(), d1.rows(), d1.cols()}, in.width, in.height}, result);
 
   ASSERT_EQ(desc0.size(), 3U);
   EXPECT_LT(max_abs_diff(desc0[0], matrix(inter, "desc0_after_layer0")), 1e-4F);
   EXPECT_LT(max_abs_diff(desc1[0], matrix(inter, "desc1_after_layer0")), 1e-4F);
   EXPECT_LT(max_abs_diff(desc0[2], matrix(inter, "desc0_after_layer2")), 1e-3F);
   EXPECT_LT(max_abs_diff(desc1[2], matrix(inter, "desc1_after_layer2")), 1e-3F);
-  // Exact log-sigmoid: compare with the PyTorch rows (ORT's Sigmoid underflows).
-  const MatrixRM la_ref = matrix(inter, "log_assignment_rows0to255_torch");
-  const auto la = glue.log_assignment().topLeftCorner(256, 1024);
+  // Exact log-sigmoid: compare with the PyTorch rows (ORT's Sigmoid underflows);
+  // testdata/ keeps rows 0-127 of the reference's 0-255.
+  const MatrixRM la_ref = matrix(inter, "log_assignment_rows0to127_torch");
+  ASSERT_EQ(la_ref.rows(), 128);
+  const auto la = glue.log_assignment().topLeftCorner(la_ref.rows(), 1024);
   const Eigen::ArrayXXf tolerance = 2e-3F + 1e-4F * la_ref.array().abs();
   EXPECT_TRUE(((la - la_ref).array().abs() <= tolerance).all()) << "max |diff| " << max_abs_diff(la, la_ref);
 

@@ -24,11 +24,13 @@ struct Captured {
 class LightGlueRandom : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
+    if (!std::filesystem::exists(testdata("lightglue_superpoint_random/weights.safetensors"))) return;
     weights_ = new LightGlueWeights(
         LightGlueWeights::from_tensors(load_tensor_map(testdata("lightglue_superpoint_random/weights.safetensors"))));
     inputs_ = new features::SafeTensors(
         features::SafeTensors::load(testdata("lightglue_superpoint_random/inputs.safetensors")));
   }
+  void SetUp() override { HYLIVO_REQUIRE_TESTDATA("lightglue_superpoint_random/weights.safetensors"); }
   static void TearDownTestSuite() {
     delete weights_;
     delete inputs_;

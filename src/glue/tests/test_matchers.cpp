@@ -47,9 +47,9 @@ features::Features to_features(const MatrixRM& keypoints, const MatrixRM& descri
 struct LighterGlueInputs {
   features::Features a, b;
   LighterGlueInputs() {
-    const auto in = features::SafeTensors::load(testdata("lighterglue/inputs.safetensors"));
-    a = to_features(matrix(in, "keypoints0_pixels"), matrix(in, "desc0"), nullptr);
-    b = to_features(matrix(in, "keypoints1_pixels"), matrix(in, "desc1"), nullptr);
+    const testing::LighterGlueReferenceInputs in;
+    a = to_features(in.keypoints0, in.desc0, nullptr);
+    b = to_features(in.keypoints1, in.desc1, nullptr);
   }
 };
 
@@ -126,7 +126,7 @@ TEST(GlueMatchers, WrongDescriptorSizeIsBadData) {
 
 TEST(GlueMatchers, ResultDoesNotDependOnThreadCount) {
   const LighterGlueInputs in;
-  LightGlueMatcher matcher("lighterglue", load_lightglue(testdata("lighterglue/lighterglue_L3.safetensors")), {});
+  LightGlueMatcher matcher("lighterglue", load_lightglue(testing::lighterglue_weights_file()), {});
   std::vector<features::Match> parallel, serial;
   matcher.match(in.a, in.b, parallel);
   {
@@ -141,9 +141,23 @@ TEST(GlueMatchers, ResultDoesNotDependOnThreadCount) {
   }
 }
 
-TEST(GlueMatchers, SteadyStateMatchingDoesNotAllocate) {
+TEST(GlueMatchers, SteadyStateLighterGlueDoesNotAllocate) {
   const LighterGlueInputs in;
-  LightGlueMatcher lighter("lighterglue", load_lightglue(testdata("lighterglue/lighterglue_L3.safetensors")), {});
+  LightGlueMatcher lighter("lighterglue", load_lightglue(testing::lighterglue_weights_file()), {});
+  std::vector<features::Match> out;
+  lighter.match(in.a, in.b, out);  // warm-up: buffers grow to their size
+  const long before = g_allocations.load();
+  lighter.match(in.a, in.b, out);
+  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_EQ(out.size(), 221U);
+}
+
+// SuperGlue and adaptive LightGlue, on the random-weight references (../shared/testdata).
+TEST(GlueMatchers, SteadyStateSuperPointMatchersDoNotAllocate) {
+  HYLIVO_REQUIRE_TESTDATA("superglue_random/weights.safetensors");
+  HYLIVO_REQUIRE_TESTDATA("lightglue_superpoint_random/weights.safetensors");
+  const LighterGlueInputs in;
+  LightGlueMatcher lighter("lighterglue", load_lightglue(testing::lighterglue_weights_file()), {});
   const auto sp = features::SafeTensors::load(testdata("superglue_random/inputs.safetensors"));
   const auto scores0 = sp.f32("scores0");
   const features::Features a = to_features(matrix(sp, "keypoints0"), MatrixRM(matrix(sp, "descriptors0").transpose()),
@@ -195,8 +209,8 @@ TEST(GlueMatchers, CappedMatchingEqualsMatchingTheBestKeypoints) {
   }
   const int cap = static_cast<int>(std::min(in.a.keypoints.size(), in.b.keypoints.size())) / 2;
   ASSERT_GT(cap, 10);
-  LightGlueMatcher capped("lighterglue", load_lightglue(testdata("lighterglue/lighterglue_L3.safetensors")), {}, cap);
-  LightGlueMatcher full("lighterglue", load_lightglue(testdata("lighterglue/lighterglue_L3.safetensors")), {});
+  LightGlueMatcher capped("lighterglue", load_lightglue(testing::lighterglue_weights_file()), {}, cap);
+  LightGlueMatcher full("lighterglue", load_lightglue(testing::lighterglue_weights_file()), {});
   KeypointCap ca, cb;
   const features::Features sub_a = ca.apply(in.a, cap);
   const features::Features sub_b = cb.apply(in.b, cap);

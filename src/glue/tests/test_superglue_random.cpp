@@ -22,6 +22,7 @@ MatrixRM points_by_channels(const features::SafeTensors& f, const std::string& n
 }
 
 TEST(SuperGlue, ReproducesReference) {
+  HYLIVO_REQUIRE_TESTDATA("superglue_random/outputs.safetensors");
   const auto inputs = features::SafeTensors::load(testdata("superglue_random/inputs.safetensors"));
   const auto ref = features::SafeTensors::load(testdata("superglue_random/outputs.safetensors"));
   SuperGlue glue(SuperGlueWeights::from_tensors(load_tensor_map(testdata("superglue_random/weights.safetensors")), 4),

@@ -88,7 +88,7 @@ struct FeaturesConfig {
 
 template <class V>
 void fields(V& v, FeaturesConfig& c) {
-  v("model_dir", c.model_dir, "directory with the model weights (empty: $HYLIVO_MODELS_DIR, then ../shared/models)");
+  v("model_dir", c.model_dir, "directory with the model weights, searched first (then $HYLIVO_MODELS_DIR, the user cache, the models/ of the repository)");
   v("threads", c.threads, "threads of OpenCV DNN and matching (0: library default)");
   v("orb", c.orb, "");
   v("hamming", c.hamming, "");

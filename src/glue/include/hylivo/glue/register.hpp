@@ -1,7 +1,7 @@
 #pragma once
 // Registers the transformer matchers with the features registry :
 //   "lightglue"   SuperPoint-LightGlue, model superpoint_lightglue (user-supplied)
-//   "lighterglue" LighterGlue for XFeat, model lighterglue (../shared/models)
+//   "lighterglue" LighterGlue for XFeat, model lighterglue (ships in models/)
 //   "superglue"   SuperGlue outdoor, model superglue_outdoor (user-supplied)
 // The weights are looked up when a matcher is created (features::require_model).
 // Calling it again replaces the factories (the latest config wins).
