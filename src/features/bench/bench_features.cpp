@@ -26,7 +26,7 @@ double peak_rss_mb() {
 }
 
 cv::Mat test_image(int index) {
-  const auto path = std::filesystem::path(HYLIVO_SHARED_DIR) / "testdata/superpoint" /
+  const auto path = std::filesystem::path(HYLIVO_SOURCE_DIR) / "testdata/images" /
                     ("image" + std::to_string(index) + ".png");
   return cv::imread(path.string(), cv::IMREAD_UNCHANGED);
 }

@@ -10,6 +10,7 @@
 #include <sys/resource.h>
 #include <tbb/global_control.h>
 
+#include <hylivo/features/models.hpp>
 #include <hylivo/features/safetensors.hpp>
 #include <hylivo/glue/matchers.hpp>
 #include <hylivo/glue/random_weights.hpp>
@@ -103,13 +104,14 @@ void BM_SuperGlueOutdoor(benchmark::State& state) {
 BENCHMARK(BM_SuperGlueOutdoor)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 
 void BM_LighterGlue(benchmark::State& state) {
-  const std::string dir = std::string(HYLIVO_SHARED_DIR) + "/testdata/lighterglue/";
-  LightGlueMatcher matcher("lighterglue", load_lightglue(dir + "lighterglue_L3.safetensors"), {});
-  const auto in = features::SafeTensors::load(dir + "inputs.safetensors");
+  // The shipped weights and the best XFeat features of the repository's test images (testdata/).
+  const auto weights = features::repository_models() / features::model_spec("lighterglue").file;
+  LightGlueMatcher matcher("lighterglue", load_lightglue(weights.string()), {});
+  const auto in = features::SafeTensors::load(std::string(HYLIVO_SOURCE_DIR) + "/testdata/xfeat/sparse.safetensors");
   features::Features f[2];
   for (int i = 0; i < 2; ++i) {
-    const auto k = in.f32("keypoints" + std::to_string(i) + "_pixels");
-    const auto d = in.f32("desc" + std::to_string(i));
+    const auto k = in.f32("keypoints" + std::to_string(i + 1));
+    const auto d = in.f32("descriptors" + std::to_string(i + 1));
     f[i].image_size = {640, 480};
     for (int p = 0; p < kPoints; ++p) f[i].keypoints.push_back({k[2 * p], k[2 * p + 1], 1.F});
     f[i].descriptors = cv::Mat(kPoints, 64, CV_32F, const_cast<float*>(d.data())).clone();
