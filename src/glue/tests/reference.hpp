@@ -84,7 +84,6 @@ inline float max_abs_diff(const std::vector<float>& a, const std::vector<float>&
   do {                                                                                                     \
     if (!std::filesystem::exists(::hylivo::glue::testing::testdata(relative))) {                           \
       GTEST_SKIP() << "reference file " << (relative) << " not found: it is in the team's "                \
-                   << "../shared/testdata only (random-weight reference, too large to ship; see "         \
-                   << "testdata/README.md)";                                                              \
+                   << "../shared/testdata only (not redistributable or too large; see testdata/README.md)"; \
     }                                                                                                      \
   } while (false)
