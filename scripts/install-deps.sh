@@ -1,16 +1,24 @@
 #!/usr/bin/env bash
 # Installs (or, with --check, lists) the Debian packages hylivo needs.
-#   scripts/install-deps.sh [LIST...]          install what is missing (needs root)
-#   scripts/install-deps.sh --check [LIST...]  print the missing packages, exit 1 if any
-# LIST: package lists, one name a line (default: deps/debian-packages.txt; optional
-# ones for a single command are in deps/optional/).
+#   scripts/install-deps.sh [ARG...]          install what is missing (needs root)
+#   scripts/install-deps.sh --check [ARG...]  print the missing packages, exit 1 if any
+# ARG: a package list (a file, one name a line; optional ones for a single command are in
+# deps/optional/) or a package name (a heavy optional one on first use, e.g. python3-torch
+# for `hylivo models fetch`). Default: deps/debian-packages.txt.
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 check=0
 if [[ "${1:-}" == "--check" ]]; then check=1; shift; fi
-lists=("$@")
-((${#lists[@]} > 0)) || lists=("$here/deps/debian-packages.txt")
-mapfile -t wanted < <(cat "${lists[@]}" | grep -v -E '^\s*(#|$)')
+args=("$@")
+((${#args[@]} > 0)) || args=("$here/deps/debian-packages.txt")
+wanted=()
+for a in "${args[@]}"; do
+  if [[ -f "$a" ]]; then
+    mapfile -t -O "${#wanted[@]}" wanted < <(grep -v -E '^\s*(#|$)' "$a")
+  else
+    wanted+=("$a")
+  fi
+done
 missing=()
 for p in "${wanted[@]}"; do
   status=$(dpkg-query -W -f='${db:Status-Status}' "$p" 2>/dev/null || true)

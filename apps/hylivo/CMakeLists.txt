@@ -11,11 +11,11 @@ add_executable(hylivo
   cmd_match.cpp
   cmd_bench.cpp
   cmd_report.cpp
-  cmd_map.cpp)
+  cmd_map.cpp missing_models.cpp)
 target_link_libraries(hylivo PRIVATE
   CLI11::CLI11 fmt::fmt
   hylivo::common hylivo::config hylivo::io hylivo::pipeline hylivo::sim hylivo::eval
-  hylivo::features hylivo::glue hylivo::bench)
+  hylivo::features hylivo::glue hylivo::models hylivo::bench)
 hylivo_warnings(hylivo)
 # `hylivo ros`: the live node where Debian's ROS1 packages were found (src/ros).
 if(TARGET hylivo::ros)

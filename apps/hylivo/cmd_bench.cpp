@@ -2,6 +2,7 @@
 // The built-in runner runs them one after the other; --engine snakemake hands the plan to Snakemake
 // (workflow/Snakefile: -j N locally, or a cluster profile), whose jobs call `hylivo bench --job ID`.
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <string>
 
@@ -37,10 +38,14 @@ void run_builtin(const bench::Plan& plan, const BenchArgs& a) {
   options.progress = bench::print_progress;
   const bench::BenchReport r = bench::run_and_report(plan, a.out, options);
   std::size_t ok = 0, failed = 0, skipped = 0;
+  std::set<std::string> skipped_configurations;
   for (const auto& run : r.result.runs) {
     ok += run.status == "ok";
     failed += run.status == "failed";
     skipped += run.status == "skipped";
+    if (run.status == "skipped" && skipped_configurations.insert(run.configuration).second) {
+      fmt::print("{}\n", skipped_configuration_line(run.configuration, run.reason));
+    }
   }
   fmt::print("\n{}\n{} runs: {} ok, {} failed, {} skipped (models missing)\nreport: {}\n",
              r.tables.accuracy_markdown, r.result.runs.size(), ok, failed, skipped,
