@@ -12,3 +12,7 @@ sequences:
   - {name: steady, scenario: steady, seeds: [1, 2, 3, 4, 5]}
   - {name: cave, scenario: cave, seeds: [1, 2, 3, 4, 5]}
   - {name: valley, scenario: valley, seeds: [1, 2, 3, 4, 5]}
+  # LiDAR-inertial cases (issue 20; 40 s each, the scenarios' default): a biased IMU,
+  # the rear 50 deg blocked; hall: the motion onset, tunnel: weak along the axis.
+  - {name: hall, scenario: hall, seeds: [1, 2, 3, 4, 5]}
+  - {name: tunnel, scenario: tunnel, seeds: [1, 2, 3, 4, 5]}

@@ -5,7 +5,7 @@
 hylivo_library(sim
   SOURCES trajectory.cpp mesh.cpp texture.cpp raycaster.cpp camera_model.cpp illumination.cpp
           camera_sim.cpp lidar_sim.cpp degeneracy.cpp scenario.cpp scenarios_indoor.cpp
-          scenarios_outdoor.cpp world.cpp simulator.cpp
+          scenarios_outdoor.cpp scenarios_lio.cpp world.cpp simulator.cpp
   PUBLIC_DEPS hylivo::common hylivo::config hylivo::io Eigen3::Eigen hylivo_deps::opencv
   PRIVATE_DEPS embree TBB::tbb fmt::fmt yaml-cpp)
 foreach(module pipeline lio vio features hybrid glue)

@@ -26,12 +26,27 @@ LidarSimulator::LidarSimulator(const LidarSimConfig& config, const RayCaster& ca
       config.livox_lines < 1) {
     fail(ErrorCode::kConfig, "sim: lidar.rate_hz, beams, columns, livox_points and livox_lines must be positive");
   }
+  if (!(config.blocked_deg >= 0.0 && config.blocked_deg < 360.0)) {
+    fail(ErrorCode::kConfig, "sim: lidar.blocked_deg must be in [0, 360) (got {})", config.blocked_deg);
+  }
   T_imu_lidar_.matrix() = config.T_imu_lidar;
 }
 
+namespace {
+/// Whether column c of a spinning sweep lies in the blocked rear sector (as pattern() decides).
+bool column_blocked(const LidarSimConfig& config, int c) {
+  const double C = config.columns;
+  return std::min(2.0 * M_PI * c / C, 2.0 * M_PI * (C - c) / C) < 0.5 * config.blocked_deg * kDeg;
+}
+}  // namespace
+
 double last_firing_offset_s(const LidarSimConfig& config) {
   const int firings = config.kind == LidarKind::kSpinning ? config.columns : config.livox_points;
-  return (1.0 / config.rate_hz) * (firings - 1) / firings;  // as pattern() spaces them
+  int last = firings - 1;
+  if (config.kind == LidarKind::kSpinning) {
+    while (last > 0 && column_blocked(config, last)) --last;  // the sweep ends before the blocked sector
+  }
+  return (1.0 / config.rate_hz) * last / firings;  // as pattern() spaces them
 }
 
 void LidarSimulator::pattern(double t_start, std::vector<Eigen::Vector3f>& dirs,
@@ -45,10 +60,12 @@ void LidarSimulator::pattern(double t_start, std::vector<Eigen::Vector3f>& dirs,
     const double half = 0.5 * config_.vfov_deg * kDeg;
     for (int c = 0; c < C; ++c) {
       const double az = M_PI - 2.0 * M_PI * c / C;  // clockwise seen from above, starting behind
+      // The carrier blocks the first and last columns of the sweep: no direction (no return).
+      const bool is_blocked = column_blocked(config_, c);
       for (int b = 0; b < B; ++b) {
         const double el = B == 1 ? 0.0 : half - 2.0 * half * b / (B - 1);
         const std::size_t i = static_cast<std::size_t>(c) * B + b;
-        dirs[i] = direction(az, el);
+        dirs[i] = is_blocked ? Eigen::Vector3f::Zero() : direction(az, el);
         offsets[i] = period * c / C;
         rings[i] = static_cast<std::uint16_t>(b);
       }
@@ -93,10 +110,12 @@ SimulatedScan LidarSimulator::scan(int index, double t_start, TimeNs stamp, cons
       const std::size_t b0 = k * block, b1 = std::min(n, b0 + block);
       poses[k] = T_world_imu(t_start + offsets[b0]) * T_imu_lidar_;
       for (std::size_t i = b0; i < b1; ++i) {
+        const bool blocked = dirs[i].isZero();
         rays[i].origin = poses[k].translation().cast<float>();
-        rays[i].dir = (poses[k].linear() * dirs[i].cast<double>()).cast<float>();
+        rays[i].dir = blocked ? Eigen::Vector3f::UnitX()
+                              : (poses[k].linear() * dirs[i].cast<double>()).cast<float>().eval();
         rays[i].tnear = static_cast<float>(config_.min_range_m);
-        rays[i].tfar = static_cast<float>(config_.max_range_m);
+        rays[i].tfar = blocked ? rays[i].tnear : static_cast<float>(config_.max_range_m);
       }
       caster_.intersect(&rays[b0], &hits[b0], b1 - b0);
     }
@@ -110,7 +129,7 @@ SimulatedScan LidarSimulator::scan(int index, double t_start, TimeNs stamp, cons
   const auto& mesh = caster_.mesh();
   for (std::size_t i = 0; i < n; ++i) {
     const Hit& h = hits[i];
-    if (!h.valid()) continue;
+    if (!h.valid() || dirs[i].isZero()) continue;
     const float refl = mesh.materials[mesh.material[h.triangle]].reflectivity;
     const float cosi = std::abs(h.normal.dot(rays[i].dir));
     const double reach = config_.max_range_m * std::sqrt(std::max(refl * cosi, 0.F));

@@ -20,7 +20,7 @@ Eigen::Matrix4d make_T(const Eigen::Matrix3d& R, const Eigen::Vector3d& t) {
 
 }  // namespace
 
-std::vector<std::string> scenario_names() { return {"steady", "quad", "cave", "valley"}; }
+std::vector<std::string> scenario_names() { return {"steady", "quad", "cave", "valley", "hall", "tunnel"}; }
 
 Eigen::Matrix4d default_T_imu_lidar(bool looking_down) {
   Eigen::Matrix3d R = euler_zyx(0.8 * kDeg, -0.6 * kDeg, 0.4 * kDeg);
@@ -46,6 +46,10 @@ SimConfig scenario_defaults(const std::string& name) {
     c = detail::cave_defaults();
   } else if (name == "valley") {
     c = detail::valley_defaults();
+  } else if (name == "hall") {
+    c = detail::hall_defaults();
+  } else if (name == "tunnel") {
+    c = detail::tunnel_defaults();
   } else {
     fail(ErrorCode::kUsage, "sim: unknown scenario '{}' (choose one of: {})", name,
          fmt::join(scenario_names(), ", "));
@@ -62,7 +66,9 @@ Scenario build_scenario(const SimConfig& config) {
   if (config.duration_s <= 0.0) fail(ErrorCode::kConfig, "sim: duration_s must be > 0 (got {})", config.duration_s);
   Scenario s;
   s.config = config;
+  if (!(config.motion.ramp_s > 0.0)) fail(ErrorCode::kConfig, "sim: motion.ramp_s must be > 0 (got {})", config.motion.ramp_s);
   s.trajectory.rest_s = config.motion.rest_s;
+  s.trajectory.ramp_s = config.motion.ramp_s;
   s.trajectory.speed = config.motion.speed_mps;
   if (config.scenario == "steady") {
     detail::build_steady(s);
@@ -72,6 +78,10 @@ Scenario build_scenario(const SimConfig& config) {
     detail::build_cave(s);
   } else if (config.scenario == "valley") {
     detail::build_valley(s);
+  } else if (config.scenario == "hall") {
+    detail::build_hall(s);
+  } else if (config.scenario == "tunnel") {
+    detail::build_tunnel(s);
   } else {
     fail(ErrorCode::kUsage, "sim: unknown scenario '{}' (choose one of: {})", config.scenario,
          fmt::join(scenario_names(), ", "));

@@ -104,9 +104,10 @@ TEST(Plan, ShippedPlansAreValid) {
   EXPECT_EQ(expand(robust).size(), 13U);
   EXPECT_EQ(expand(robust)[1].spec.set.back(), "illumination.switches=0.25");
   const Plan seeds = load_plan(dir / "seeds.yaml");
-  ASSERT_EQ(expand(seeds).size(), 15U);
+  ASSERT_EQ(expand(seeds).size(), 25U);
   EXPECT_EQ(expand(seeds)[0].spec.name, "steady_s1");
   EXPECT_EQ(expand(seeds)[11].spec.name, "valley_s2");
+  EXPECT_EQ(expand(seeds)[24].spec.name, "tunnel_s5");
 }
 
 }  // namespace

@@ -26,7 +26,7 @@ SimConfig lidar_only(const std::string& scenario, double duration) {
 }
 
 TEST(Trajectory, DerivativesMatchNumericalDifferentiation) {
-  for (const std::string name : {"steady", "quad", "cave", "valley"}) {
+  for (const std::string name : {"steady", "quad", "cave", "valley", "hall", "tunnel"}) {
     const World world(lidar_only(name, 60.0));
     const Trajectory& tr = world.trajectory();
     for (double t : {0.5, 2.7, 3.9, 9.4, 13.9, 31.2}) {
@@ -42,6 +42,26 @@ TEST(Trajectory, DerivativesMatchNumericalDifferentiation) {
     EXPECT_LT(r.v_world.norm() + r.a_world.norm() + r.omega_body.norm(), 1e-9) << name;
     EXPECT_LT((world.T_world_imu(0.0).matrix() - Eigen::Matrix4d::Identity()).norm(), 1e-9) << name;
   }
+}
+
+TEST(Lidar, BlockedRearSectorHasNoReturnsAndEndsTheSweepEarly) {
+  const World world(lidar_only("hall", 3.0));  // lidar.blocked_deg = 50
+  ASSERT_DOUBLE_EQ(world.config().lidar.blocked_deg, 50.0);
+  const Trajectory& tr = world.trajectory();
+  const SimulatedScan s = world.lidar().scan(0, 0.0, 0, [&](double t) { return tr.pose(t); });
+  ASSERT_GT(s.scan.points.size(), 10000U);
+  double max_az = 0.0;
+  std::int32_t last = 0;
+  for (const LidarPoint& p : s.scan.points) {
+    max_az = std::max(max_az, std::abs(std::atan2(static_cast<double>(p.y), static_cast<double>(p.x))));
+    last = std::max(last, p.offset_ns);
+  }
+  const double edge = M_PI - 25.0 * M_PI / 180.0;  // 25 deg either side of the rear (-x)
+  EXPECT_LT(max_az, edge + 1e-3);
+  EXPECT_GT(max_az, edge - 0.02);  // the sector is blocked, nothing more
+  // The truth's last-return row follows the last unblocked column.
+  EXPECT_NEAR(last_firing_offset_s(world.config().lidar), last * 1e-9, 1e-4);
+  EXPECT_LT(last_firing_offset_s(world.config().lidar), 0.1 * (1.0 - 25.0 / 360.0) + 1e-4);
 }
 
 TEST(Imu, IntegratingOneSecondFromTruthMatchesTruth) {
@@ -88,9 +108,9 @@ TEST(CameraProjection, UnprojectInvertsProject) {
 }
 
 /// One spinning scan from a fixed pose at scene position (x, 0, 0.1).
-LidarInformation info_at(const World& world, double x) {
+LidarInformation info_at(const World& world, double x, double z = 0.1) {
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-  T.translation() = Eigen::Vector3d(x, 0.0, 0.1);
+  T.translation() = Eigen::Vector3d(x, 0.0, z);
   const SimulatedScan s = world.lidar().scan(0, 0.0, to_stamp(0.0), [&](double) { return T; });
   return lidar_information(s.truth, T.linear(), world.config().lidar.range_noise_m);
 }
@@ -110,6 +130,15 @@ TEST(Degeneracy, CaveSmoothStretchIsDegenerateAlongTheAxis) {
 TEST(Degeneracy, SteadyHallIsWellConstrained) {
   const World world(lidar_only("steady", 10.0));
   EXPECT_GT(info_at(world, 0.0).position_ratio(), 0.05);
+  EXPECT_GT(info_at(World(lidar_only("hall", 10.0)), 0.0, 1.4).position_ratio(), 0.05);
+}
+
+TEST(Degeneracy, TunnelIsWeakAlongTheAxis) {
+  const World world(lidar_only("tunnel", 40.0));
+  const LidarInformation mid = info_at(world, 8.0, 1.3);  // between two cabinets (scene x = -2 and 18, +-2 m)
+  std::printf("tunnel position eigenvalue ratio between cabinets: %.2e (%d points)\n", mid.position_ratio(), mid.points);
+  EXPECT_LT(mid.position_ratio(), 2e-2);
+  EXPECT_GT(std::abs(mid.weakest_direction.x()), 0.95);  // the tunnel axis
 }
 
 TEST(Config, UnknownOverrideKeyIsAConfigError) {

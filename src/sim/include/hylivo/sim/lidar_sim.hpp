@@ -31,8 +31,8 @@ struct SimulatedScan {
 
 using PoseAt = std::function<Eigen::Isometry3d(double)>;  ///< T_world_imu at time t (s)
 
-/// Offset of a scan's last firing from its start (s): the stamp of its last
-/// return when none is lost.
+/// Offset of a scan's last firing from its start (s), before the blocked rear
+/// sector (`blocked_deg`): the stamp of its last return when none is lost.
 [[nodiscard]] double last_firing_offset_s(const LidarSimConfig& config);
 
 class LidarSimulator {

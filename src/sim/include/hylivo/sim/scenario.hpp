@@ -6,6 +6,8 @@
 //           unobservable by point-to-plane), headlamp, switching lights, low light
 //   valley  aerial, 20-40 m over hilly and nearly flat terrain, down-looking camera,
 //           Livox-like LiDAR, cloud shadows, brightness ramp
+//   hall    small hall, handheld loop; biased IMU, rear sector blocked (LIO onset)
+//   tunnel  straight smooth tunnel with 3 cabinets (LIO weak along the axis)
 // Coordinates of a scenario ("scene frame") are arbitrary; the simulator writes
 // the ground truth in the world frame of docs/conventions.md (origin at the
 // start position, yaw of the start pose, z up).
@@ -56,6 +58,10 @@ void build_steady(Scenario& s);
 void build_quad(Scenario& s);
 void build_cave(Scenario& s);
 void build_valley(Scenario& s);
+SimConfig hall_defaults();    // scenarios_lio.cpp
+SimConfig tunnel_defaults();
+void build_hall(Scenario& s);
+void build_tunnel(Scenario& s);
 }  // namespace detail
 
 }  // namespace hylivo::sim

@@ -26,6 +26,7 @@ constexpr auto enum_names(PixelEncoding) {
 
 struct MotionConfig {
   double rest_s = 2.0;         ///< at rest at the start
+  double ramp_s = 2.0;         ///< speed-up time after the rest (quintic smooth step)
   double speed_mps = 1.2;      ///< path speed
   double shake = 1.0;          ///< scale of the handheld shaking (0: none)
   double turns = 1.0;          ///< scale of the abrupt rotations (0: none)
@@ -33,6 +34,7 @@ struct MotionConfig {
 template <class V>
 void fields(V& v, MotionConfig& c) {
   v("rest_s", c.rest_s, "seconds at rest at the start (>= 2)");
+  v("ramp_s", c.ramp_s, "seconds from rest to full speed (quintic; the shaking fades in over the same time)");
   v("speed_mps", c.speed_mps, "path speed (m/s)");
   v("shake", c.shake, "severity of handheld shaking (0 none, 1 scenario default)");
   v("turns", c.turns, "severity of abrupt rotations (0 none, 1 scenario default)");
@@ -72,6 +74,7 @@ struct LidarSimConfig {
   double max_range_m = 120.0;        ///< for a white target at normal incidence
   double range_noise_m = 0.01;       ///< sigma
   double dropout = 0.01;             ///< random return loss probability
+  double blocked_deg = 0.0;          ///< spinning: sector behind the sensor (centred on -x) with no returns
   Eigen::Matrix4d T_imu_lidar = Eigen::Matrix4d::Identity();
 };
 template <class V>
@@ -90,6 +93,8 @@ void fields(V& v, LidarSimConfig& c) {
                                   "darker / oblique surfaces reach less (sqrt of reflectivity*cos)");
   v("range_noise_m", c.range_noise_m, "range noise sigma (m)");
   v("dropout", c.dropout, "probability of losing a return at random");
+  v("blocked_deg", c.blocked_deg, "spinning: width (deg) of the sector behind the sensor (centred on the LiDAR's -x, "
+                                  "where a sweep starts and ends) blocked by the carrier: no returns there");
   v("T_imu_lidar", c.T_imu_lidar, "extrinsics: LiDAR frame to IMU frame");
 }
 
@@ -231,7 +236,7 @@ struct SimConfig {
 };
 template <class V>
 void fields(V& v, SimConfig& c) {
-  v("scenario", c.scenario, "steady, quad, cave or valley");
+  v("scenario", c.scenario, "steady, quad, cave, valley, hall or tunnel");
   v("seed", c.seed, "random seed (textures, noise)");
   v("duration_s", c.duration_s, "sequence length (s)");
   v("compression", c.compression, "bag compression: none, lz4 or bz2");
