@@ -15,3 +15,13 @@ hylivo_test(lio_models SOURCES tests/test_lio_models.cpp DEPS hylivo::lio hylivo
 hylivo_test(lio_consistency SOURCES tests/test_lio_consistency.cpp DEPS hylivo::lio hylivo::lio_testing TIMEOUT 120)
 
 hylivo_benchmark(lio SOURCES bench/bench_lio.cpp DEPS hylivo::lio hylivo::lio_testing TBB::tbb)
+
+# The motion onset end to end (simulated hall, bag reader, pipeline; a few seconds):
+# modules above this one, linked by name at generate time.
+if(EXISTS ${PROJECT_SOURCE_DIR}/src/sim/CMakeLists.txt AND EXISTS ${PROJECT_SOURCE_DIR}/src/pipeline/CMakeLists.txt
+   AND EXISTS ${PROJECT_SOURCE_DIR}/src/eval/CMakeLists.txt)
+  hylivo_test(lio_onset
+    SOURCES tests/test_lio_onset.cpp
+    DEPS hylivo::pipeline hylivo::sim hylivo::eval hylivo::io
+    TIMEOUT 180)
+endif()

@@ -42,6 +42,10 @@ void check_config(const LioConfig& c) {
   if (!(c.gate_min_sigma_m >= 0.0)) {
     fail(ErrorCode::kConfig, "lio.gate_min_sigma_m must be >= 0 (got {})", c.gate_min_sigma_m);
   }
+  if (!(c.map_min_motion_m >= 0.0) || !(c.map_min_rotation_deg >= 0.0)) {
+    fail(ErrorCode::kConfig, "lio.map_min_motion_m and lio.map_min_rotation_deg must be >= 0 (got {}, {})",
+         c.map_min_motion_m, c.map_min_rotation_deg);
+  }
   if (c.max_layer < 0 || c.max_layer > 4) fail(ErrorCode::kConfig, "lio.max_layer must be in 0..4 (got {})", c.max_layer);
 }
 
@@ -86,6 +90,7 @@ LioEstimator::LioEstimator(const LioConfig& config, const SensorConfig& sensors)
   check_config(config);
   measurement_.set_gate_min_sigma(config.gate_min_sigma_m);
   measurement_.set_variance_scale(config.point_variance_scale);
+  measurement_.set_scale_by_plane_points(config.scale_by_plane_points);
 }
 
 LioEstimator::~LioEstimator() = default;
@@ -201,7 +206,21 @@ void LioEstimator::update_map(FrameStats& stats) {
     world_with_cov_[i].p = R * body_[i] + x_.p_world_imu;
     world_with_cov_[i].cov = R * body_cov_[i] * R.transpose() + A * P_rot * A.transpose() + P_pos;
   });
-  map_.insert(world_with_cov_);
+  // A scan adds to the map only once the sensor has moved: scans from one pose
+  // repeat the same rings, and at rest they fill (and freeze) the map's nodes
+  // with the same few lines of points; planes fitted to those tilt about the
+  // lines, and the LiDAR update pulls the first moving scans onto them (the
+  // onset excursion, src/lio/README.md).
+  const bool moved = !map_inserted_ ||
+                     (x_.p_world_imu - last_insert_p_).norm() >= config_.map_min_motion_m ||
+                     log_so3(last_insert_R_.transpose() * x_.R_world_imu).norm() >=
+                         config_.map_min_rotation_deg * kDegToRad;
+  if (moved) {
+    map_.insert(world_with_cov_);
+    map_inserted_ = true;
+    last_insert_p_ = x_.p_world_imu;
+    last_insert_R_ = x_.R_world_imu;
+  }
   if (config_.local_map && (x_.p_world_imu - map_center_).norm() > config_.local_map_recenter_m) {
     map_center_ = x_.p_world_imu;
     map_.prune(map_center_, config_.local_map_radius_m);

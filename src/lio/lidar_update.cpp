@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -31,12 +32,18 @@ void LidarMeasurement::set_scan(const std::vector<Eigen::Vector3d>& points_body,
   normals_.resize(points_body.size());
   matched_.assign(points_body.size(), 0);
   cache_.assign(points_body.size(), VoxelMap::MatchCache{});
+  residuals_.resize(points_body.size());
+  plane_points_.resize(points_body.size());
+  std::size_t capacity = 1024;
+  while (capacity < 2 * points_body.size()) capacity *= 2;
+  if (table_.size() < capacity) table_.resize(capacity);
   std::fill(normals_.begin(), normals_.end(), Eigen::Vector3d::Zero());
   chunks_.resize((points_body.size() + kChunkSize - 1) / kChunkSize);
 }
 
-void LidarMeasurement::evaluate_point(const State& x, const VoxelMap& map, double sigma_num, std::size_t i,
-                                      Chunk& c) {
+void LidarMeasurement::evaluate_point(const State& x, const VoxelMap& map, double sigma_num, std::size_t i) {
+  Residual& out = residuals_[i];
+  out.plane = nullptr;
   const Eigen::Vector3d& pb = (*body_)[i];
   const Eigen::Matrix3d& cb = (*cov_)[i];
   const Eigen::Matrix3d& R = x.R_world_imu;
@@ -55,18 +62,43 @@ void LidarMeasurement::evaluate_point(const State& x, const VoxelMap& map, doubl
   const PlaneResidual pr = plane_residual(*m.plane, pw, cov_meas);
   if (!(pr.variance > 0.0)) return;
   const PointResidual res = point_to_plane(x, pb, *m.plane);
-  const double w = 1.0 / (variance_scale_ * pr.variance);
-  c.HtH.noalias() += res.H.transpose() * (w * res.H);
-  c.Htz.noalias() += res.H.transpose() * (-w * res.r);
-  c.cost += w * res.r * res.r;
-  ++c.count;
+  out.plane = m.plane;
+  out.r = res.r;
+  out.H = res.H;
+  out.variance = pr.variance;
   matched_[i] = 1;
   normals_[i] = m.plane->normal;
+}
+
+void LidarMeasurement::count_plane_points() {
+  const std::size_t mask = table_.size() - 1;
+  for (Slot& s : table_) s = Slot{};
+  auto slot = [&](const Plane* p) -> Slot& {
+    std::size_t h = (reinterpret_cast<std::uintptr_t>(p) >> 4) * 0x9E3779B97F4A7C15ULL >> 20 & mask;
+    while (table_[h].plane != nullptr && table_[h].plane != p) h = (h + 1) & mask;
+    return table_[h];
+  };
+  for (const Residual& r : residuals_) {
+    if (r.plane == nullptr) continue;
+    Slot& s = slot(r.plane);
+    s.plane = r.plane;
+    ++s.count;
+  }
+  for (std::size_t i = 0; i < residuals_.size(); ++i) {
+    plane_points_[i] = residuals_[i].plane == nullptr ? 0 : slot(residuals_[i].plane).count;
+  }
 }
 
 bool LidarMeasurement::operator()(const State& x, const VoxelMap& map, double sigma_num, NormalEquations& eq) {
   const std::size_t n = body_ == nullptr ? 0 : body_->size();
   if (n == 0) return false;
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, chunks_.size()), [&](const auto& range) {
+    for (std::size_t k = range.begin(); k != range.end(); ++k) {
+      const std::size_t end = std::min(n, (k + 1) * kChunkSize);
+      for (std::size_t i = k * kChunkSize; i < end; ++i) evaluate_point(x, map, sigma_num, i);
+    }
+  });
+  if (per_plane_) count_plane_points();
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, chunks_.size()), [&](const auto& range) {
     for (std::size_t k = range.begin(); k != range.end(); ++k) {
       Chunk& c = chunks_[k];
@@ -75,7 +107,17 @@ bool LidarMeasurement::operator()(const State& x, const VoxelMap& map, double si
       c.count = 0;
       c.cost = 0.0;
       const std::size_t end = std::min(n, (k + 1) * kChunkSize);
-      for (std::size_t i = k * kChunkSize; i < end; ++i) evaluate_point(x, map, sigma_num, i, c);
+      for (std::size_t i = k * kChunkSize; i < end; ++i) {
+        const Residual& res = residuals_[i];
+        if (res.plane == nullptr) continue;
+        const double scale =
+            per_plane_ ? std::min(variance_scale_, static_cast<double>(plane_points_[i])) : variance_scale_;
+        const double w = 1.0 / (scale * res.variance);
+        c.HtH.noalias() += res.H.transpose() * (w * res.H);
+        c.Htz.noalias() += res.H.transpose() * (-w * res.r);
+        c.cost += w * res.r * res.r;
+        ++c.count;
+      }
     }
   });
   info_.setZero();

@@ -18,6 +18,9 @@ struct LioConfig {
   double sigma_num = 3.0;         ///< residual gating in sigmas
   double gate_min_sigma_m = 0.02; ///< lower bound of the σ used for gating (unmodelled prediction/map error)
   double point_variance_scale = 100.0;  ///< multiplies the residual variances in the update weights
+  bool scale_by_plane_points = false;   ///< the scale is the number of scan points on the plane (at most the above)
+  double map_min_motion_m = 0.05; ///< a scan enters the map only after this much motion since the last one ...
+  double map_min_rotation_deg = 0.57;  ///< ... or this much rotation (at rest: the first scan only)
   int max_iterations = 5;         ///< iterated update
   double converge_rot_deg = 0.01; ///< stop when the rotation increment is below this
   double converge_pos_m = 0.0015; ///< ... and the translation increment below this
@@ -45,6 +48,13 @@ void fields(V& v, LioConfig& c) {
   v("point_variance_scale", c.point_variance_scale,
     "multiplies every point-to-plane residual variance in the update weights (points share plane and "
     "undistortion errors; see src/lio/README.md)");
+  v("scale_by_plane_points", c.scale_by_plane_points,
+    "scale a point's variance by the number of this scan's points matched to its plane, at most "
+    "point_variance_scale (a plane counts as one observation; see src/lio/README.md)");
+  v("map_min_motion_m", c.map_min_motion_m,
+    "a scan is added to the map only after the sensor moved this far since the last added scan (m) ...");
+  v("map_min_rotation_deg", c.map_min_rotation_deg,
+    "... or turned this much (deg); 0 and 0: every scan (scans at rest fill the map with the same rings)");
   v("max_iterations", c.max_iterations, "iterations of the iterated update");
   v("converge_rot_deg", c.converge_rot_deg, "rotation increment for convergence (deg)");
   v("converge_pos_m", c.converge_pos_m, "translation increment for convergence (m)");

@@ -72,6 +72,9 @@ class LioEstimator {
   bool map_started_ = false;
   int rejected_in_a_row_ = 0;
   Eigen::Vector3d map_center_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d last_insert_p_ = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d last_insert_R_ = Eigen::Matrix3d::Identity();
+  bool map_inserted_ = false;
   std::vector<ImuSample> imu_;
   ImuSample last_imu_{-1, {}, {}};
   // Scan buffers, reused across steps.

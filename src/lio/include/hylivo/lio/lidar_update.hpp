@@ -42,6 +42,11 @@ class LidarMeasurement {
   /// points on one plane share its error and the scan's undistortion error,
   /// so weighting them as independent over-states the LiDAR information.
   void set_variance_scale(double scale) { variance_scale_ = scale; }
+  /// Per-plane scale: a point's variance is multiplied by the number of this
+  /// scan's points matched to its plane (at most the variance scale), so that a
+  /// plane counts as one observation however many points fall on it, and small
+  /// structures seen by few points keep their weight.
+  void set_scale_by_plane_points(bool on) { per_plane_ = on; }
   /// The MeasurementModel: associates and fills the normal equations at x.
   bool operator()(const State& x, const VoxelMap& map, double sigma_num, NormalEquations& eq);
 
@@ -59,7 +64,18 @@ class LidarMeasurement {
     int count;
     double cost;
   };
-  void evaluate_point(const State& x, const VoxelMap& map, double sigma_num, std::size_t i, Chunk& c);
+  void evaluate_point(const State& x, const VoxelMap& map, double sigma_num, std::size_t i);
+  void count_plane_points();
+  struct Residual {
+    const Plane* plane = nullptr;  ///< null: no match
+    double r = 0.0;
+    double variance = 0.0;
+    Eigen::Matrix<double, 1, 6> H = Eigen::Matrix<double, 1, 6>::Zero();
+  };
+  struct Slot {
+    const Plane* plane = nullptr;
+    int count = 0;
+  };
 
   const std::vector<Eigen::Vector3d>* body_ = nullptr;
   const std::vector<Eigen::Matrix3d>* cov_ = nullptr;
@@ -68,6 +84,10 @@ class LidarMeasurement {
   std::vector<unsigned char> matched_;
   std::vector<VoxelMap::MatchCache> cache_;
   std::vector<Chunk> chunks_;
+  std::vector<Residual> residuals_;
+  std::vector<int> plane_points_;  ///< per point: scan points matched to its plane
+  std::vector<Slot> table_;        ///< open addressing, plane -> count
+  bool per_plane_ = false;
   double gate_floor_var_ = 0.0;
   double variance_scale_ = 1.0;
   Matrix6d info_ = Matrix6d::Zero();
