@@ -21,7 +21,9 @@ Eigen::Matrix4d make_T(const Eigen::Matrix3d& R, const Eigen::Vector3d& t) {
 
 }  // namespace
 
-std::vector<std::string> scenario_names() { return {"steady", "quad", "cave", "valley", "corridor"}; }
+std::vector<std::string> scenario_names() {
+  return {"steady", "quad", "cave", "valley", "corridor", "hall", "tunnel"};
+}
 
 Eigen::Matrix4d default_T_imu_lidar(bool looking_down) {
   Eigen::Matrix3d R = euler_zyx(0.8 * kDeg, -0.6 * kDeg, 0.4 * kDeg);
@@ -49,6 +51,10 @@ SimConfig scenario_defaults(const std::string& name) {
     c = detail::valley_defaults();
   } else if (name == "corridor") {
     c = detail::corridor_defaults();
+  } else if (name == "hall") {
+    c = detail::hall_defaults();
+  } else if (name == "tunnel") {
+    c = detail::tunnel_defaults();
   } else {
     fail(ErrorCode::kUsage, "sim: unknown scenario '{}' (choose one of: {})", name,
          fmt::join(scenario_names(), ", "));
@@ -74,7 +80,9 @@ Scenario build_scenario(const SimConfig& config) {
   }
   Scenario s;
   s.config = config;
+  if (!(config.motion.ramp_s > 0.0)) fail(ErrorCode::kConfig, "sim: motion.ramp_s must be > 0 (got {})", config.motion.ramp_s);
   s.trajectory.rest_s = config.motion.rest_s;
+  s.trajectory.ramp_s = config.motion.ramp_s;
   s.trajectory.speed = config.motion.speed_mps;
   if (config.scenario == "steady") {
     detail::build_steady(s);
@@ -86,6 +94,10 @@ Scenario build_scenario(const SimConfig& config) {
     detail::build_valley(s);
   } else if (config.scenario == "corridor") {
     detail::build_corridor(s);
+  } else if (config.scenario == "hall") {
+    detail::build_hall(s);
+  } else if (config.scenario == "tunnel") {
+    detail::build_tunnel(s);
   } else {
     fail(ErrorCode::kUsage, "sim: unknown scenario '{}' (choose one of: {})", config.scenario,
          fmt::join(scenario_names(), ", "));

@@ -9,6 +9,8 @@
 //   corridor straight corridor of six exact planes (no point-to-plane information
 //           along its axis), rich texture, headlamp, ceiling lamps switching off/on
 //           (×6.5 between two frames), low light
+//   hall    small hall, handheld loop; biased IMU, rear sector blocked (LIO onset)
+//   tunnel  straight smooth tunnel with 3 cabinets (LIO weak along the axis)
 // Coordinates of a scenario ("scene frame") are arbitrary; the simulator writes
 // the ground truth in the world frame of docs/conventions.md (origin at the
 // start position, yaw of the start pose, z up).
@@ -62,6 +64,10 @@ void build_cave(Scenario& s);
 void build_valley(Scenario& s);
 /// May complete s.config (the corridor's lamps follow its length and corridor.* keys).
 void build_corridor(Scenario& s);
+SimConfig hall_defaults();    // scenarios_lio.cpp
+SimConfig tunnel_defaults();
+void build_hall(Scenario& s);
+void build_tunnel(Scenario& s);
 }  // namespace detail
 
 }  // namespace hylivo::sim
