@@ -62,6 +62,7 @@ SparseDirectUpdater::SparseDirectUpdater(const SensorConfig& sensors, const VioC
   cell_lidar_.resize(cells);
   depth_.resize(static_cast<std::size_t>(camera_.width() * camera_.height()));
   targets_.reserve(cells);
+  log_ratios_.reserve(cells);  // one per target at most (follow_exposure_step, measure_exposure)
   refresh_.reserve(cells);
   scratch_.resize(static_cast<std::size_t>(config_.max_observations * kPatchArea));
   lidar_keys_.reserve(1 << 14);

@@ -81,14 +81,15 @@ TEST(Plan, ErrorsNameTheProblem) {
   EXPECT_THROW(load_plan("/no/such/plan.yaml"), Error);
 }
 
-TEST(Plan, DefaultPlanIsFourScenariosTimesEveryConfiguration) {
+TEST(Plan, DefaultPlanIsFiveScenariosTimesEveryConfiguration) {
   const Plan p = default_plan();
-  ASSERT_EQ(expand(p).size(), 4U);
+  ASSERT_EQ(expand(p).size(), 5U);
   EXPECT_EQ(expand(p)[3].spec.scenario, "valley");
+  EXPECT_EQ(expand(p)[4].spec.scenario, "corridor");
   EXPECT_EQ(p.configurations, all_configurations());
   EXPECT_EQ(all_configurations().size(), 7U);
   const Plan round = parse_plan(plan_to_yaml(p));  // the YAML written into a bench folder reads back
-  EXPECT_EQ(round.sequences.size(), 4U);
+  EXPECT_EQ(round.sequences.size(), 5U);
   EXPECT_EQ(round.configurations, p.configurations);
 }
 
