@@ -9,17 +9,6 @@ namespace {
 
 using V3 = Eigen::Vector3f;
 
-Material material(float grey, float contrast, float scale, float stains, float refl,
-                  const V3& tint = V3(1.F, 1.F, 1.F)) {
-  Material m;
-  m.albedo = grey * tint;
-  m.contrast = contrast;
-  m.scale_m = scale;
-  m.stains = stains;
-  m.reflectivity = refl;
-  return m;
-}
-
 /// A closed elliptic loop of semi-axes (a, b) starting at (0, -b) heading +x.
 void ellipse_path(TrajectorySpec& t, double a, double b, double z) {
   const double rho = 0.5 * (a + b);
@@ -40,6 +29,16 @@ void walking(TrajectorySpec& t, double severity) {
 }
 
 }  // namespace
+
+Material material(float grey, float contrast, float scale, float stains, float refl, const Eigen::Vector3f& tint) {
+  Material m;
+  m.albedo = grey * tint;
+  m.contrast = contrast;
+  m.scale_m = scale;
+  m.stains = stains;
+  m.reflectivity = refl;
+  return m;
+}
 
 SimConfig steady_defaults() {
   SimConfig c;

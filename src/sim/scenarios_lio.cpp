@@ -13,17 +13,6 @@ namespace {
 
 using V3 = Eigen::Vector3f;
 
-Material material(float grey, float contrast, float scale, float stains, float refl,
-                  const V3& tint = V3(1.F, 1.F, 1.F)) {
-  Material m;
-  m.albedo = grey * tint;
-  m.contrast = contrast;
-  m.scale_m = scale;
-  m.stains = stains;
-  m.reflectivity = refl;
-  return m;
-}
-
 /// The handheld rig: biases at the top of a MEMS IMU's range, the carrier behind the LiDAR.
 SimConfig handheld_rig() {
   SimConfig c;

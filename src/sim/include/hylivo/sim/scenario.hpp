@@ -53,6 +53,9 @@ Eigen::Matrix4d default_T_imu_lidar(bool looking_down);
 Eigen::Matrix4d default_T_cam_lidar();
 
 namespace detail {
+/// A surface finish: mean grey × tint, texture contrast, coarsest scale (m), stains, LiDAR reflectivity.
+Material material(float grey, float contrast, float scale, float stains, float refl,
+                  const Eigen::Vector3f& tint = Eigen::Vector3f(1.F, 1.F, 1.F));
 SimConfig steady_defaults();
 SimConfig quad_defaults();
 SimConfig cave_defaults();
