@@ -235,7 +235,9 @@ bool SparseDirectUpdater::follow_exposure_step(std::span<const PatchTarget> targ
     if (!can_sample(img, t.px.x(), t.px.y(), kPatchHalf + 0.5)) continue;
     float sum = 0.F;
     for (int y = 0; y < kPatchSize; ++y) {
-      for (int x = 0; x < kPatchSize; ++x) sum += interpolate(img, t.px.x() + patch_offset(x), t.px.y() + patch_offset(y));
+      for (int x = 0; x < kPatchSize; ++x) {
+        sum += interpolate(img, t.px.x() + patch_offset(x), t.px.y() + patch_offset(y));
+      }
     }
     const float mean = sum / static_cast<float>(kPatchArea);
     VisualPoint& p = map_.point(t.point);
@@ -252,11 +254,10 @@ bool SparseDirectUpdater::follow_exposure_step(std::span<const PatchTarget> targ
   const double step = *mid;
   for (double& r : log_ratios_) r = std::abs(r - step);
   std::nth_element(log_ratios_.begin(), mid, log_ratios_.end());
-  const double spread = 1.4826 * *mid;                              // of one point (MAD)
+  const double spread = 1.4826 * *mid;                                      // of one point (MAD)
   const double variance = 1.57 * spread * spread / static_cast<double>(n);  // of the median
   if (std::abs(step) < std::log(config_.exposure_step) || step * step < 16.0 * variance) return false;
   const double f = std::exp(step);
-  step_scale_ *= f;
   state.inv_exposure *= f;
   state.P.row(lio::kExp) *= f;
   state.P.col(lio::kExp) *= f;

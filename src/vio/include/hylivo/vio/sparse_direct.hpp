@@ -144,7 +144,6 @@ class SparseDirectUpdater : public lio::VisualUpdater {
   std::vector<int> refresh_;
   std::vector<float> scratch_;
   int rejected_ = 0;
-  double step_scale_ = 1.0;  ///< product of the brightness steps followed (> 1: darker than before them)
   int raw_width_ = 0, raw_height_ = 0;  ///< image size before calibration.scale
   PatchBrightness brightness_ = PatchBrightness::kGlobal;
 };
