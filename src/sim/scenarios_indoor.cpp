@@ -40,6 +40,26 @@ Material material(float grey, float contrast, float scale, float stains, float r
   return m;
 }
 
+void add_room(Mesh& m, float X, float Y, float H, std::uint16_t floor, std::uint16_t ceiling, std::uint16_t wall) {
+  m.add_quad({-X, -Y, 0}, {X, -Y, 0}, {X, Y, 0}, {-X, Y, 0}, floor);
+  m.add_quad({-X, -Y, H}, {-X, Y, H}, {X, Y, H}, {X, -Y, H}, ceiling);
+  m.add_quad({-X, -Y, 0}, {-X, -Y, H}, {X, -Y, H}, {X, -Y, 0}, wall);
+  m.add_quad({-X, Y, 0}, {X, Y, 0}, {X, Y, H}, {-X, Y, H}, wall);
+  m.add_quad({-X, -Y, 0}, {-X, Y, 0}, {-X, Y, H}, {-X, -Y, H}, wall);
+  m.add_quad({X, -Y, 0}, {X, -Y, H}, {X, Y, H}, {X, Y, 0}, wall);
+}
+
+std::vector<std::uint16_t> crate_materials(Mesh& m, Rng& rng) {
+  std::vector<std::uint16_t> crates;
+  for (int k = 0; k < 4; ++k) {
+    crates.push_back(m.add_material(material(static_cast<float>(rng.uniform(0.3, 0.7)), 0.6F,
+                                             static_cast<float>(rng.uniform(0.3, 0.9)), 0.3F, 0.5F,
+                                             V3(static_cast<float>(rng.uniform(0.7, 1.2)), 1.F,
+                                                static_cast<float>(rng.uniform(0.6, 1.1))))));
+  }
+  return crates;
+}
+
 SimConfig steady_defaults() {
   SimConfig c;
   c.motion.speed_mps = 1.2;
@@ -65,20 +85,9 @@ void build_steady(Scenario& s) {
   const auto floor = m.add_material(material(0.35F, 0.6F, 1.6F, 0.4F, 0.4F, {0.9F, 0.95F, 1.0F}));
   const auto ceiling = m.add_material(material(0.6F, 0.4F, 3.0F, 0.2F, 0.6F));
   const auto pillar = m.add_material(material(0.45F, 0.5F, 0.8F, 0.3F, 0.5F, {1.0F, 0.9F, 0.8F}));
-  std::vector<std::uint16_t> crates;
-  for (int k = 0; k < 4; ++k) {
-    crates.push_back(m.add_material(material(static_cast<float>(rng.uniform(0.3, 0.7)), 0.6F,
-                                             static_cast<float>(rng.uniform(0.3, 0.9)), 0.3F, 0.5F,
-                                             V3(static_cast<float>(rng.uniform(0.7, 1.2)), 1.F,
-                                                static_cast<float>(rng.uniform(0.6, 1.1))))));
-  }
+  const std::vector<std::uint16_t> crates = crate_materials(m, rng);
   const float X = 18.F, Y = 12.F, H = 8.F;
-  m.add_quad({-X, -Y, 0}, {X, -Y, 0}, {X, Y, 0}, {-X, Y, 0}, floor);
-  m.add_quad({-X, -Y, H}, {-X, Y, H}, {X, Y, H}, {X, -Y, H}, ceiling);
-  m.add_quad({-X, -Y, 0}, {-X, -Y, H}, {X, -Y, H}, {X, -Y, 0}, wall);
-  m.add_quad({-X, Y, 0}, {X, Y, 0}, {X, Y, H}, {-X, Y, H}, wall);
-  m.add_quad({-X, -Y, 0}, {-X, Y, 0}, {-X, Y, H}, {-X, -Y, H}, wall);
-  m.add_quad({X, -Y, 0}, {X, -Y, H}, {X, Y, H}, {X, Y, 0}, wall);
+  add_room(m, X, Y, H, floor, ceiling, wall);
   for (int i = 0; i < 5; ++i) {  // two rows of pillars
     for (float y : {-7.5F, 7.5F}) {
       const float x = -12.F + 6.F * static_cast<float>(i);

@@ -52,20 +52,9 @@ void build_hall(Scenario& s) {
   const auto ceiling = m.add_material(material(0.6F, 0.4F, 2.5F, 0.2F, 0.6F));
   const auto pillar = m.add_material(material(0.45F, 0.5F, 0.8F, 0.3F, 0.5F, {1.0F, 0.9F, 0.8F}));
   const auto shelf = m.add_material(material(0.4F, 0.6F, 0.5F, 0.3F, 0.5F, {0.8F, 0.9F, 1.1F}));
-  std::vector<std::uint16_t> crates;
-  for (int k = 0; k < 4; ++k) {
-    crates.push_back(m.add_material(material(static_cast<float>(rng.uniform(0.3, 0.7)), 0.6F,
-                                             static_cast<float>(rng.uniform(0.3, 0.9)), 0.3F, 0.5F,
-                                             V3(static_cast<float>(rng.uniform(0.7, 1.2)), 1.F,
-                                                static_cast<float>(rng.uniform(0.6, 1.1))))));
-  }
+  const std::vector<std::uint16_t> crates = crate_materials(m, rng);
   const float X = 10.F, Y = 6.F, H = 5.F;
-  m.add_quad({-X, -Y, 0}, {X, -Y, 0}, {X, Y, 0}, {-X, Y, 0}, floor);
-  m.add_quad({-X, -Y, H}, {-X, Y, H}, {X, Y, H}, {X, -Y, H}, ceiling);
-  m.add_quad({-X, -Y, 0}, {-X, -Y, H}, {X, -Y, H}, {X, -Y, 0}, wall);
-  m.add_quad({-X, Y, 0}, {X, Y, 0}, {X, Y, H}, {-X, Y, H}, wall);
-  m.add_quad({-X, -Y, 0}, {-X, Y, 0}, {-X, Y, H}, {-X, -Y, H}, wall);
-  m.add_quad({X, -Y, 0}, {X, -Y, H}, {X, Y, H}, {X, Y, 0}, wall);
+  add_room(m, X, Y, H, floor, ceiling, wall);
   for (int i = 0; i < 3; ++i) {  // two rows of pillars
     for (float y : {-3.8F, 3.8F}) {
       const float x = -5.F + 5.F * static_cast<float>(i);

@@ -20,6 +20,7 @@
 #include <Eigen/Core>
 
 #include <hylivo/sim/mesh.hpp>
+#include <hylivo/sim/rng.hpp>
 #include <hylivo/sim/sim_config.hpp>
 #include <hylivo/sim/trajectory.hpp>
 
@@ -56,6 +57,10 @@ namespace detail {
 /// A surface finish: mean grey × tint, texture contrast, coarsest scale (m), stains, LiDAR reflectivity.
 Material material(float grey, float contrast, float scale, float stains, float refl,
                   const Eigen::Vector3f& tint = Eigen::Vector3f(1.F, 1.F, 1.F));
+/// A closed room [-X, X] x [-Y, Y] x [0, H] seen from inside (floor, ceiling, four walls).
+void add_room(Mesh& m, float X, float Y, float H, std::uint16_t floor, std::uint16_t ceiling, std::uint16_t wall);
+/// Four random crate finishes (draws from `rng`, so a scenario's world stays seeded).
+std::vector<std::uint16_t> crate_materials(Mesh& m, Rng& rng);
 SimConfig steady_defaults();
 SimConfig quad_defaults();
 SimConfig cave_defaults();
