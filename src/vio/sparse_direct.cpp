@@ -99,6 +99,7 @@ void SparseDirectUpdater::update(const ImageFrame& image, const lio::LidarFrameC
   stats.set(Column::kVioStepRejected, result.rejected_steps);
   if (!targets.empty()) stats.set(Column::kPatchAgeS, median_age_s(targets));
   stats.set(Column::kExposureInv, state.inv_exposure);
+  stats.set(Column::kVioResidual, result.residual_dn);
   stats.set(Column::kVioTotalMs, total.elapsed_ms());
 }
 
@@ -164,6 +165,7 @@ struct LevelModel {
   PhotometricOptions options;
   int level = 0;
   int used = 0;
+  double pixels = 0.0;  ///< pixels of the last evaluation
   lio::StateVector prior_shift = lio::StateVector::Zero();  ///< P⁻¹ (x_level_start ⊟ x_prior)
 };
 
@@ -179,6 +181,7 @@ SparseDirectResult SparseDirectUpdater::update_on(std::span<const PatchTarget> t
   const lio::MeasurementModel model = [model_ctx](const lio::State& x, lio::NormalEquations& eq) {
     model_ctx->used = accumulate_level(*model_ctx->camera, *model_ctx->pyramid, *model_ctx->extrinsics,
                                        model_ctx->targets, model_ctx->level, x, model_ctx->options, eq);
+    model_ctx->pixels = eq.count;
     eq.HtRinvz -= model_ctx->prior_shift;
     return model_ctx->used > 0;
   };
@@ -205,6 +208,9 @@ SparseDirectResult SparseDirectUpdater::update_on(std::span<const PatchTarget> t
       result.updated = true;
       P_post = state.P;
       result.patches_used = ctx.used;
+      if (level == 0 && ctx.pixels > 0.0) {
+        result.residual_dn = std::sqrt(r.final_cost * ctx.options.img_point_cov / ctx.pixels);
+      }
     }
   }
   state.P = P_post;

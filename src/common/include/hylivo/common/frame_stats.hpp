@@ -51,6 +51,7 @@ namespace hylivo {
   X(kVioStepRejected,        "vio_step_rejected")                                        \
   X(kPatchAgeS,              "patch_age_s")                                              \
   X(kExposureInv,            "inv_exposure")                                             \
+  X(kVioResidual,            "vio_residual_dn")                                          \
   /* hybrid (issue 8) */                                                                 \
   X(kFeatureNum,             "FeatureNum")                                               \
   X(kInitialMatches,         "initial_matches")                                          \

@@ -31,6 +31,7 @@ struct SparseDirectResult {
   int patches_used = 0;      ///< patches in the finest level's last iteration
   int iterations = 0;        ///< iterations over all levels
   int rejected_steps = 0;    ///< steps undone because the photometric cost increased
+  double residual_dn = 0.0;  ///< RMS photometric residual per pixel at the finest level (τ-scaled grey levels)
   bool updated = false;
 };
 
