@@ -17,7 +17,9 @@ config.yaml (a complete 'hylivo run' config), degeneracy.csv (LiDAR information
 eigenvalues per scan), exposure.csv (per-image exposure and gain) and sim.yaml.
 Scenarios: steady (indoor hall, control), quad (courtyard, fast handheld, HDR),
 cave (tunnel with LiDAR-degenerate stretches, headlamp, low light),
-valley (aerial, Livox-like LiDAR, down-looking camera, clouds, ramp).
+valley (aerial, Livox-like LiDAR, down-looking camera, clouds, ramp),
+corridor (LiDAR-degenerate corridor, ceiling lamps switching, low light),
+hall (indoor hall with pillars and shelves), tunnel (smooth walls, weak along the axis).
 
 Difficulty knobs for --set (severity 0 = off; see docs/sim.md):
   illumination.ramp / .switches / .low_light / .overexposure / .clouds  (0..1)
@@ -51,7 +53,8 @@ void run_sim(SimArgs a) {
 
 void setup_sim(CLI::App& sub) {
   auto args = std::make_shared<SimArgs>();
-  sub.add_option("--scenario", args->options.scenario, "steady, quad, cave or valley")->capture_default_str();
+  sub.add_option("--scenario", args->options.scenario, "steady, quad, cave, valley, corridor, hall or tunnel")
+      ->capture_default_str();
   sub.add_option("--seed", args->options.seed, "random seed (textures, noise)")->capture_default_str();
   sub.add_option("--duration", args->options.duration_s, "sequence length in seconds (default 60)");
   sub.add_option("--compression", args->compression, "bag chunk compression: none, bz2 or lz4 (default lz4)")

@@ -346,6 +346,7 @@ void HybridUpdater::update(const ImageFrame& image, const lio::LidarFrameContext
   if (!targets_.empty()) stats.set(Column::kPatchAgeS, sd_.median_age_s(targets_));
   stats.set(Column::kExposureInv, state.inv_exposure);
   stats.set(Column::kVioResidual, sd_result_.residual_dn);
+  stats.set(Column::kVioBrightnessSpread, sd_result_.brightness_spread);
   stats.set(Column::kHybridOutcome, static_cast<double>(info_.outcome));
   stats.set(Column::kMapPointsCarried, info_.carried);
   stats.set(Column::kMapPointsReused, info_.reused);

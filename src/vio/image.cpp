@@ -25,6 +25,20 @@ void ImagePyramid::build(const cv::Mat& gray, int levels, const Vignetting* vign
   count_ = levels;
 }
 
+void ImagePyramid::normalize_illumination(int window, double floor) {
+  if (window < 3 || count_ < 1) return;
+  levels_[0].convertTo(value_, CV_32F);
+  cv::blur(value_, mean_, cv::Size(window, window), cv::Point(-1, -1), cv::BORDER_REFLECT);
+  mean_ += static_cast<float>(floor);
+  const double global = cv::mean(levels_[0])[0] + floor;
+  cv::divide(value_, mean_, value_, global);
+  value_.convertTo(levels_[0], CV_8U);
+  for (int l = 1; l < count_; ++l) {
+    const auto i = static_cast<std::size_t>(l);
+    cv::pyrDown(levels_[i - 1], levels_[i]);
+  }
+}
+
 Vignetting::Vignetting(const std::vector<double>& k, int width, int height, double cx, double cy)
     : width_(width), height_(height) {
   if (k.empty()) return;

@@ -178,6 +178,13 @@ bool SparseDirectUpdater::log_brightness_ratio(const PatchTarget& t, double& out
   return true;
 }
 
+bool SparseDirectUpdater::brightness_spread(std::span<const PatchTarget> targets, double& spread) {
+  double log_tau = 0.0, variance = 0.0;
+  if (!measure_exposure(targets, log_tau, variance)) return false;
+  spread = std::sqrt(variance * static_cast<double>(log_ratios_.size()) / 1.57);
+  return true;
+}
+
 bool SparseDirectUpdater::measure_exposure(std::span<const PatchTarget> targets, double& log_tau,
                                            double& variance) {
   constexpr std::size_t kMinTargets = 20;

@@ -2,6 +2,8 @@
 // photometric EKF update (computeJacobianAndUpdateEKF).
 #include <hylivo/vio/sparse_direct.hpp>
 
+#include <cmath>
+
 #include <Eigen/Cholesky>
 #include <opencv2/imgproc.hpp>
 
@@ -10,6 +12,11 @@
 #include <hylivo/lio/iterated_update.hpp>
 
 namespace hylivo::vio {
+
+namespace {
+/// Grey levels added to the local mean of the illumination normalisation (no division by a black region).
+constexpr double kIlluminationFloor = 4.0;
+}  // namespace
 
 namespace {
 
@@ -32,6 +39,10 @@ void check_config(const VioConfig& c) {
   if (c.max_iterations < 1) fail(ErrorCode::kConfig, "vio.max_iterations must be positive");
   if (!(c.img_point_cov > 0.0)) fail(ErrorCode::kConfig, "vio.img_point_cov must be positive");
   if (!(c.patch_variance_scale > 0.0)) fail(ErrorCode::kConfig, "vio.patch_variance_scale must be positive");
+  if (c.illumination_window_px < 0 || c.illumination_window_px == 1 || c.illumination_window_px == 2) {
+    fail(ErrorCode::kConfig, "vio.illumination_window_px must be 0 (off) or at least 3 pixels (got {})",
+         c.illumination_window_px);
+  }
   if (c.evict_every_frames < 1) fail(ErrorCode::kConfig, "vio.evict_every_frames must be positive");
   (void)patch_brightness(c.patch_brightness);
 }
@@ -100,6 +111,7 @@ void SparseDirectUpdater::update(const ImageFrame& image, const lio::LidarFrameC
   if (!targets.empty()) stats.set(Column::kPatchAgeS, median_age_s(targets));
   stats.set(Column::kExposureInv, state.inv_exposure);
   stats.set(Column::kVioResidual, result.residual_dn);
+  stats.set(Column::kVioBrightnessSpread, result.brightness_spread);
   stats.set(Column::kVioTotalMs, total.elapsed_ms());
 }
 
@@ -135,6 +147,9 @@ void SparseDirectUpdater::begin_frame(const ImageFrame& image) {
     gray = &scaled_;
   }
   pyramid_.build(*gray, config_.pyramid_levels, &vignetting_);
+  if (config_.illumination_window_px > 0) {
+    pyramid_.normalize_illumination(config_.illumination_window_px, kIlluminationFloor);
+  }
   stamp_ = image.stamp;
   ++frame_;
 }
@@ -174,9 +189,10 @@ struct LevelModel {
 SparseDirectResult SparseDirectUpdater::update_on(std::span<const PatchTarget> targets, lio::State& state) {
   SparseDirectResult result;
   if (targets.empty()) return result;
+  (void)brightness_spread(targets, result.brightness_spread);  // 0 with fewer than 20 targets
+  const double variance = config_.img_point_cov * config_.patch_variance_scale;
   LevelModel ctx{&camera_, &pyramid_, &extrinsics_, targets,
-                 PhotometricOptions{config_.img_point_cov * config_.patch_variance_scale, config_.exposure_estimation,
-                                    brightness_}};
+                 PhotometricOptions{variance, config_.exposure_estimation, brightness_}};
   LevelModel* model_ctx = &ctx;
   const lio::MeasurementModel model = [model_ctx](const lio::State& x, lio::NormalEquations& eq) {
     model_ctx->used = accumulate_level(*model_ctx->camera, *model_ctx->pyramid, *model_ctx->extrinsics,
@@ -209,7 +225,7 @@ SparseDirectResult SparseDirectUpdater::update_on(std::span<const PatchTarget> t
       P_post = state.P;
       result.patches_used = ctx.used;
       if (level == 0 && ctx.pixels > 0.0) {
-        result.residual_dn = std::sqrt(r.final_cost * ctx.options.img_point_cov / ctx.pixels);
+        result.residual_dn = std::sqrt(r.final_cost * variance / ctx.pixels);
       }
     }
   }

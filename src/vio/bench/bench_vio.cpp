@@ -10,6 +10,7 @@
 #include <vector>
 
 #include <benchmark/benchmark.h>
+#include <opencv2/core.hpp>
 
 #include <hylivo/vio/sparse_direct.hpp>
 
@@ -110,6 +111,22 @@ void BM_SparseDirectFrame(benchmark::State& bm) {
   }
 }
 BENCHMARK(BM_SparseDirectFrame)->Unit(benchmark::kMillisecond)->Iterations(120);
+
+/// vio.illumination_window_px: the local-mean division of a 640x480 frame (pyramid of 4 levels rebuilt).
+void BM_NormalizeIllumination(benchmark::State& bm) {
+  cv::Mat gray(480, 640, CV_8UC1);
+  cv::randu(gray, 0, 255);
+  hylivo::vio::ImagePyramid pyramid;
+  std::vector<double> cpu_ms;
+  for (auto _ : bm) {
+    pyramid.build(gray, 4);
+    const double cpu0 = thread_cpu_ms();
+    pyramid.normalize_illumination(static_cast<int>(bm.range(0)), 4.0);
+    cpu_ms.push_back(thread_cpu_ms() - cpu0);
+  }
+  bm.counters["median_cpu_ms"] = median(cpu_ms);
+}
+BENCHMARK(BM_NormalizeIllumination)->Arg(61)->Unit(benchmark::kMillisecond)->Iterations(200);
 
 }  // namespace
 

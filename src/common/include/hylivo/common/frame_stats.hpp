@@ -52,6 +52,7 @@ namespace hylivo {
   X(kPatchAgeS,              "patch_age_s")                                              \
   X(kExposureInv,            "inv_exposure")                                             \
   X(kVioResidual,            "vio_residual_dn")                                          \
+  X(kVioBrightnessSpread,    "vio_brightness_spread")                                    \
   /* hybrid (issue 8) */                                                                 \
   X(kFeatureNum,             "FeatureNum")                                               \
   X(kInitialMatches,         "initial_matches")                                          \

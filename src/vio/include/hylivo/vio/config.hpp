@@ -11,10 +11,16 @@ struct VioConfig {
   int pyramid_levels = 4;             ///< coarse-to-fine levels
   int max_iterations = 5;             ///< per level
   double img_point_cov = 100.0;       ///< photometric measurement noise (FAST-LIVO2's value)
-  /// Multiplies img_point_cov in the update. 1000 (10x lio.point_variance_scale): at 100 (FAST-LIVO2's
-  /// camera/LiDAR balance) the camera was over-confident; see src/vio/README.md for the measurements.
-  double patch_variance_scale = 1000.0;
+  /// Multiplies img_point_cov in the update. 100 with the illumination normalisation below; without it
+  /// (raw images) 1000 was needed: a lamp carried with the camera biased the patches, and a confident
+  /// camera followed the light (src/vio/README.md has the measurements).
+  double patch_variance_scale = 100.0;
   double outlier_threshold = 1000.0;  ///< reject a point above this squared error per pixel·64
+  /// > 0: every image is divided by its local mean over this many pixels (box) and multiplied by its global
+  /// mean before the pyramid: light that varies slowly across the image (a lamp carried with the camera, a
+  /// shadow's soft edge, light falling off with distance) leaves the texture; a global change stays global
+  /// (the inverse exposure follows it). 0: off (FAST-LIVO2: raw images).
+  int illumination_window_px = 61;
   double occlusion_depth_jump_m = 0.5;
   double visual_voxel_size_m = 0.5;
   int max_observations = 30;          ///< per map point
@@ -63,10 +69,12 @@ void fields(V& v, VioConfig& c) {
   v("max_iterations", c.max_iterations, "iterations per pyramid level");
   v("img_point_cov", c.img_point_cov, "photometric noise variance");
   v("patch_variance_scale", c.patch_variance_scale,
-    "multiplies img_point_cov in the update: the pixels of a patch (and its pyramid levels) share errors; "
-    "100 keeps FAST-LIVO2's camera/LiDAR balance (with lio.point_variance_scale 100), which was measured "
-    "over-confident (src/vio/README.md)");
+    "multiplies img_point_cov in the update (the pixels of a patch and its pyramid levels share errors); 100 "
+    "with illumination_window_px, 1000 was needed on raw images (src/vio/README.md)");
   v("outlier_threshold", c.outlier_threshold, "patch error rejection threshold (per pixel x 64)");
+  v("illumination_window_px", c.illumination_window_px,
+    "> 0: divide every image by its local mean over this window (px), times its global mean, before the "
+    "pyramid (a lamp on the camera, soft shadows: brightness-invariant patches); 0: raw images (FAST-LIVO2)");
   v("occlusion_depth_jump_m", c.occlusion_depth_jump_m, "depth jump that marks an occlusion (m)");
   v("visual_voxel_size_m", c.visual_voxel_size_m, "voxel edge of the visual map (m)");
   v("max_observations", c.max_observations, "observations kept per map point");

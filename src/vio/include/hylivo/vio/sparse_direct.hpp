@@ -32,6 +32,7 @@ struct SparseDirectResult {
   int iterations = 0;        ///< iterations over all levels
   int rejected_steps = 0;    ///< steps undone because the photometric cost increased
   double residual_dn = 0.0;  ///< RMS photometric residual per pixel at the finest level (τ-scaled grey levels)
+  double brightness_spread = 0.0;  ///< robust σ of the patches' log brightness ratios to their references
   bool updated = false;
 };
 
@@ -63,6 +64,9 @@ class SparseDirectUpdater : public lio::VisualUpdater {
   /// The median over targets of log(τ_ref·Σ ref / Σ cur) and the variance of that median; false with
   /// fewer than 20 usable targets.
   bool measure_exposure(std::span<const PatchTarget> targets, double& log_tau, double& variance);
+  /// Robust spread (MAD σ) over the targets of log(τ_ref·Σref / Σcur): how far the patches' brightness
+  /// changes since their reference depart from one global factor. false with fewer than 20 targets.
+  bool brightness_spread(std::span<const PatchTarget> targets, double& spread);
   /// vio.exposure_step: the global brightness change since the previous frame, the median over `targets`
   /// whose map point was a candidate there too of log(mean grey then / now); when it exceeds log(exposure_step)
   /// and 4 sigmas, τ is multiplied by its exponential (P's τ row and column with it, plus the measurement's
