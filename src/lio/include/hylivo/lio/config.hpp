@@ -14,7 +14,7 @@ struct LioConfig {
   int max_layer = 2;              ///< octree sub-layers below the root
   int plane_min_points = 5;       ///< fit a plane once a node holds more points than this
   int max_points_per_node = 50;   ///< freeze a node after this many points
-  double plane_threshold = 0.01;  ///< smallest eigenvalue bound for a plane
+  double plane_threshold = 0.001; ///< smallest eigenvalue bound for a plane (m²; see src/lio/README.md)
   double sigma_num = 3.0;         ///< residual gating in sigmas
   double gate_min_sigma_m = 0.02; ///< lower bound of the σ used for gating (unmodelled prediction/map error)
   double point_variance_scale = 100.0;  ///< multiplies the residual variances in the update weights
@@ -41,7 +41,9 @@ void fields(V& v, LioConfig& c) {
   v("max_layer", c.max_layer, "octree sub-layers below the root voxel");
   v("plane_min_points", c.plane_min_points, "points before a node fits a plane");
   v("max_points_per_node", c.max_points_per_node, "points after which a node is frozen");
-  v("plane_threshold", c.plane_threshold, "smallest-eigenvalue bound for a planar node");
+  v("plane_threshold", c.plane_threshold,
+    "bound (m²) on the smallest eigenvalue of a node's point covariance for a plane; 0.01 (10 cm thick) took "
+    "corners for planes (src/lio/README.md)");
   v("sigma_num", c.sigma_num, "residual gate in sigmas");
   v("gate_min_sigma_m", c.gate_min_sigma_m,
     "lower bound of the residual sigma used for gating (m); covers prediction, undistortion and map errors");

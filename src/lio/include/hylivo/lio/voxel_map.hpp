@@ -21,7 +21,7 @@ struct VoxelMapOptions {
   int max_layer = 2;
   int plane_min_points = 5;
   int max_points_per_node = 50;
-  double planarity_threshold = 0.01;
+  double planarity_threshold = 0.001;
   int refit_every = 5;  ///< refit a growing plane after this many new points
 };
 
