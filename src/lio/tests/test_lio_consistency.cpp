@@ -121,8 +121,9 @@ TEST(LioConsistency, DISABLED_NeesWithinBounds) {
 
 // The velocity is observable without the map's gauge, so its NEES measures
 // the filter's consistency. Measured mean velocity NEES (3 dof, ideal 3):
-// 42.9 with point_variance_scale 1, 10.1 / 7.1 / 5.4 with 10 / 30 / 100 (the
-// default; RMSE 6.8 / 6.5 / 6.2 / 5.1 mm).
+// 42.9 with point_variance_scale 1, 10.1 / 7.1 / 5.4 with 10 / 30 / 100 (RMSE
+// 6.8 / 6.5 / 6.2 / 5.1 mm); 6.2 (RMSE 3.1 mm) with the defaults of issue 20
+// (scale 50, plane_threshold 0.001, gate_min_sigma_m 0.01).
 TEST(LioConsistency, VelocityNeesWithinBounds) {
   const Figures f = run_consistency();
   EXPECT_GT(f.nees_velocity, 1.0);

@@ -1,12 +1,13 @@
 // The motion onset (issue 20): on a short simulated hall run (`steady`, biased
 // IMU, 2 s at rest), the LIO error of the first 3 s after the motion starts
 // must not stand out from the rest of the run (APE after SE(3) alignment over
-// the whole run). The update weights each point by the number of scan points
-// on its plane (lio.scale_by_plane_points), which trusts the LiDAR more and
-// shows the excursion clearly: with every scan at rest added to the map
-// (lio.map_min_motion_m = map_min_rotation_deg = 0, the code before issue 20)
-// this run has 16 mm at rest, 37 mm in the first 3 s of motion and 9 mm after
-// (ratio 4.0); with scans added only after motion, 2.9 / 3.0 / 2.2 mm.
+// the whole run). With the defaults (plane_threshold 0.001, gate_min_sigma_m
+// 0.01, point_variance_scale 50) and every scan at rest added to the map
+// (lio.map_min_motion_m = map_min_rotation_deg = 0, the insertion before issue
+// 20) this run has 22 mm in the first 3 s of motion and 9.3 mm after (ratio
+// 2.4, APE 15.4 mm); with scans added only after motion 1.9 / 1.7 mm (ratio
+// 1.15, APE 2.2 mm). (With the defaults before, 0.01 / 0.02 / 100, the
+// excursion only showed with lio.scale_by_plane_points: ratio 4.0.)
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -49,7 +50,6 @@ TEST(LioOnset, FirstSecondsOfMotionNoWorseThanTwiceTheRest) {
 
   pipeline::Config config = pipeline::load_config((dir / "config.yaml").string());
   config.frontend = pipeline::Frontend::kLio;
-  config.lio.scale_by_plane_points = true;
   Collect sink;
   {
     pipeline::Odometry odometry(config, sink);

@@ -16,8 +16,8 @@ struct LioConfig {
   int max_points_per_node = 50;   ///< freeze a node after this many points
   double plane_threshold = 0.001; ///< smallest eigenvalue bound for a plane (m²; see src/lio/README.md)
   double sigma_num = 3.0;         ///< residual gating in sigmas
-  double gate_min_sigma_m = 0.02; ///< lower bound of the σ used for gating (unmodelled prediction/map error)
-  double point_variance_scale = 100.0;  ///< multiplies the residual variances in the update weights
+  double gate_min_sigma_m = 0.01; ///< lower bound of the σ used for gating (unmodelled prediction/map error)
+  double point_variance_scale = 50.0;   ///< multiplies the residual variances in the update weights
   bool scale_by_plane_points = false;   ///< the scale is the number of scan points on the plane (at most the above)
   double map_min_motion_m = 0.05; ///< a scan enters the map only after this much motion since the last one ...
   double map_min_rotation_deg = 0.57;  ///< ... or this much rotation (at rest: the first scan only)
