@@ -1,6 +1,8 @@
 // The whole sparse-direct update on rendered images of a textured room with
 // known poses: it must recover a perturbed pose and follow an exposure change.
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
@@ -246,7 +248,9 @@ TEST_F(SparseDirectScene, VignettingCalibrationKeepsTheInverseExposure) {
   const auto run = [&](bool calibrated) {
     SensorConfig s = sensors;
     if (calibrated) s.camera.vignetting = {-0.35};
-    SparseDirectUpdater sd(s, VioConfig{});
+    VioConfig c;
+    c.illumination_window_px = 0;  // the calibration alone (the normalisation also divides a fall-off out)
+    SparseDirectUpdater sd(s, c);
     FrameStats stats;
     double worst = 0.0;
     lio::State x = pose(0.0, 0.0, 0.0);
@@ -266,6 +270,48 @@ TEST_F(SparseDirectScene, VignettingCalibrationKeepsTheInverseExposure) {
   const double plain = run(false), calibrated = run(true);
   EXPECT_LT(calibrated, 0.0015) << "uncalibrated " << plain;
   EXPECT_GT(plain, 3.0 * calibrated);  // measured: 0.0041 against 0.0004
+}
+
+// A lamp carried with the camera: its cone lights the image's centre and falls off towards the edges,
+// fixed in the image while the scene moves through it (the simulator's headlamp, 0.6-1.0 of its cone
+// angle). A patch that drifts outwards darkens across its width; on raw images the alignment follows the
+// light, the illumination normalisation leaves the texture.
+TEST_F(SparseDirectScene, LampCarriedWithTheCameraIsNormalisedOut) {
+  const auto lamp_lit = [&](const Frame& f) {
+    Frame out = f;
+    const double r_inner = 0.35 * camera.cx(), r_outer = 0.9 * camera.cx();
+    for (int y = 0; y < out.image.image.rows; ++y) {
+      auto* row = out.image.image.ptr<std::uint8_t>(y);
+      for (int x = 0; x < out.image.image.cols; ++x) {
+        const double r = std::hypot(x - camera.cx(), y - camera.cy());
+        const double u = std::clamp((r_outer - r) / (r_outer - r_inner), 0.0, 1.0);
+        row[x] = static_cast<std::uint8_t>(std::lround(row[x] * (0.2 + 0.8 * u * u * (3.0 - 2.0 * u))));
+      }
+    }
+    return out;
+  };
+  const auto run = [&](int window) {
+    VioConfig c;
+    c.illumination_window_px = window;
+    SparseDirectUpdater sd(sensors, c);
+    FrameStats stats;
+    double worst = 0.0;
+    lio::State x = pose(0.0, 0.0, 0.0);
+    for (int k = 0; k < 8; ++k) {
+      const lio::State truth = pose(0.02 * k, 0.0, 0.05 * k);  // turning: the points cross the cone's edge
+      lio::State prior = truth;  // what the update adds to a perfect prior is its bias
+      prior.P = x.P;
+      prior.inv_exposure = x.inv_exposure;
+      x = prior;
+      const Frame f = lamp_lit(render(truth, k * 100'000'000LL, 1.0));
+      sd.update(f.image, f.context(), x, stats);
+      if (k > 0) worst = std::max(worst, position_error(x, truth));
+    }
+    return worst;
+  };
+  const double raw = run(0), normalised = run(VioConfig{}.illumination_window_px);
+  std::printf("worst position error over the frames: raw %.4f m, normalised %.4f m\n", raw, normalised);
+  EXPECT_LT(normalised, 0.5 * raw);
 }
 
 TEST(Vignetting, DividesTheFallOffOutAndRefusesBadCoefficients) {
