@@ -41,6 +41,15 @@ void check_config(const HybridConfig& c) {
   if (c.cell_choice != "confidence" && c.cell_choice != "oldest") {
     fail(ErrorCode::kConfig, "hybrid.cell_choice must be confidence or oldest (got '{}')", c.cell_choice);
   }
+  if (c.patch_set != "union" && c.patch_set != "inliers") {
+    fail(ErrorCode::kConfig, "hybrid.patch_set must be union or inliers (got '{}')", c.patch_set);
+  }
+  if (c.union_cell != "sd" && c.union_cell != "inlier" && c.union_cell != "both") {
+    fail(ErrorCode::kConfig, "hybrid.union_cell must be sd, inlier or both (got '{}')", c.union_cell);
+  }
+  if (c.inlier_weight < 1 || c.inlier_weight > 8) {
+    fail(ErrorCode::kConfig, "hybrid.inlier_weight must be in [1, 8] (got {})", c.inlier_weight);
+  }
   if (!(c.lidar_memory_s >= 0.0 && c.lidar_memory_s <= 10.0)) {
     fail(ErrorCode::kConfig, "hybrid.lidar_memory_s must be in [0, 10] s (got {})", c.lidar_memory_s);
   }
@@ -77,7 +86,10 @@ HybridUpdater::HybridUpdater(const SensorConfig& sensors, const vio::VioConfig& 
   grid_cols_ = (sd_.camera().width() + grid_cell_px_ - 1) / grid_cell_px_;
   const int grid_rows = (sd_.camera().height() + grid_cell_px_ - 1) / grid_cell_px_;
   cell_taken_.assign(static_cast<std::size_t>(grid_cols_ * grid_rows), 0);
-  targets_.reserve(cell_taken_.size());
+  cell_target_.assign(cell_taken_.size(), -1);
+  targets_.reserve(2 * cell_taken_.size());
+  target_validated_.reserve(2 * cell_taken_.size());
+  weighted_.reserve(2 * cell_taken_.size() * static_cast<std::size_t>(config_.inlier_weight));
 }
 
 CameraPose HybridUpdater::camera_pose(const lio::State& state) const {
@@ -206,6 +218,115 @@ void HybridUpdater::select_targets(std::span<const vio::PatchTarget> in_view, co
   info_.patches = static_cast<int>(targets_.size());
 }
 
+bool HybridUpdater::enough_inliers() const {
+  const int needed = std::max(config_.min_inliers,
+                              static_cast<int>(std::ceil(config_.min_inlier_ratio * info_.correspondences)));
+  return info_.correspondences > 0 && info_.inliers >= needed;
+}
+
+void HybridUpdater::select_union(std::span<const vio::PatchTarget> in_view, const lio::State& state) {
+  targets_.clear();
+  target_validated_.clear();
+  std::fill(cell_taken_.begin(), cell_taken_.end(), 0);
+  std::fill(cell_target_.begin(), cell_target_.end(), -1);
+  // The verdict of validation on each tracked map point; only a validation that succeeded says anything.
+  const bool trusted = enough_inliers();
+  const auto capacity = static_cast<std::size_t>(sd_.map().capacity_used());
+  if (point_verdict_.size() < capacity) point_verdict_.resize(capacity, 0);
+  if (trusted) {
+    for (std::size_t i = 0; i < correspondences_.size(); ++i) {
+      const auto point = static_cast<std::size_t>(correspondences_[i].map_point);
+      if (point < point_verdict_.size()) point_verdict_[point] = corr_inlier_[i] != 0 ? 1 : -1;
+    }
+  }
+  auto verdict = [&](int point) {
+    return point >= 0 && static_cast<std::size_t>(point) < point_verdict_.size()
+               ? point_verdict_[static_cast<std::size_t>(point)]
+               : static_cast<signed char>(0);
+  };
+  // Sparse-direct's candidates (one per cell, already through the patch gate), less the contradicted ones.
+  for (const vio::PatchTarget& t : in_view) {
+    const signed char v = verdict(t.point);
+    if (v < 0 && config_.reject_outlier_tracks) {
+      ++info_.contradicted;
+      continue;
+    }
+    if (t.cell >= 0) {
+      cell_taken_[static_cast<std::size_t>(t.cell)] = 1;
+      cell_target_[static_cast<std::size_t>(t.cell)] = static_cast<int>(targets_.size());
+    }
+    targets_.push_back(t);
+    target_validated_.push_back(v > 0 ? 1 : 0);
+  }
+  info_.sd_candidates = static_cast<int>(targets_.size());
+  if (trusted) {
+    // The inliers' patches, most confident first, under the same patch gate.
+    order_.clear();
+    for (int i = 0; i < static_cast<int>(correspondences_.size()); ++i) {
+      if (corr_inlier_[static_cast<std::size_t>(i)] != 0) order_.push_back(i);
+    }
+    std::sort(order_.begin(), order_.end(), [&](int a, int b) {
+      const float ca = correspondences_[static_cast<std::size_t>(a)].confidence;
+      const float cb = correspondences_[static_cast<std::size_t>(b)].confidence;
+      return ca != cb ? ca > cb : a < b;
+    });
+    vio::PatchTarget t;
+    for (const int i : order_) {
+      const auto point = static_cast<int>(correspondences_[static_cast<std::size_t>(i)].map_point);
+      if (!sd_.make_target(point, state, t) || t.cell < 0) continue;
+      const auto cell = static_cast<std::size_t>(t.cell);
+      const int held = cell_target_[cell];
+      if (held >= 0 && targets_[static_cast<std::size_t>(held)].point == point) continue;  // sparse-direct's too
+      if (cell_taken_[cell] == 2) continue;  // an inlier has the cell
+      if (cell_taken_[cell] == 1 && config_.union_cell == "sd") continue;
+      if (config_.patch_error_gate && !(t.error <= sd_.error_gate())) {
+        ++info_.gate_rejected;
+        continue;
+      }
+      if (cell_taken_[cell] == 1 && config_.union_cell == "inlier") {
+        targets_[static_cast<std::size_t>(held)] = t;
+        target_validated_[static_cast<std::size_t>(held)] = 1;
+        --info_.sd_candidates;
+      } else {
+        cell_target_[cell] = static_cast<int>(targets_.size());
+        targets_.push_back(t);
+        target_validated_.push_back(1);
+      }
+      cell_taken_[cell] = 2;
+    }
+    for (std::size_t i = 0; i < correspondences_.size(); ++i) {
+      const auto point = static_cast<std::size_t>(correspondences_[i].map_point);
+      if (point < point_verdict_.size()) point_verdict_[point] = 0;
+    }
+  }
+  weighted_.assign(targets_.begin(), targets_.end());
+  for (std::size_t i = 0; i < targets_.size(); ++i) {
+    if (target_validated_[i] == 0) continue;
+    ++info_.validated;
+    for (int k = 1; k < config_.inlier_weight; ++k) weighted_.push_back(targets_[i]);
+  }
+  info_.patches = static_cast<int>(targets_.size());
+}
+
+void HybridUpdater::union_update(lio::State& state) {
+  const bool trusted = enough_inliers();
+  if (targets_.empty()) {
+    info_.outcome = info_.correspondences == 0 ? UpdateOutcome::kNoCorrespondences : UpdateOutcome::kNoPatches;
+    return;
+  }
+  const lio::State prior = state;
+  if (trusted && config_.reprojection_sigma_px > 0.0) geometric_update(state);
+  const vio::SparseDirectResult r = sd_.update_on(weighted_, state);
+  sd_result_ = r;
+  if (!r.updated && !(trusted && config_.reprojection_sigma_px > 0.0)) {
+    info_.outcome = UpdateOutcome::kNoPatches;
+    return;
+  }
+  // Applied with a validation that succeeded; otherwise sparse-direct's candidates alone (outcome 1).
+  info_.outcome = trusted ? UpdateOutcome::kApplied : UpdateOutcome::kFallbackSd;
+  if (config_.union_guard && reject_update(prior, state, trusted)) state = prior;
+}
+
 double HybridUpdater::inlier_rms(const CameraPose& pose) const {
   double sum = 0.0;
   int n = 0;
@@ -326,11 +447,21 @@ void HybridUpdater::update(const ImageFrame& image, const lio::LidarFrameContext
   lap.restart();
   validate(state, stats);
   lap.restart();
-  select_targets(in_view, state);
+  const bool as_union = config_.patch_set == "union";
+  if (as_union) {
+    select_union(in_view, state);
+  } else {
+    select_targets(in_view, state);
+  }
   lidar_prior_ = state;
-  photometric_update(in_view, state);
+  if (as_union) {
+    union_update(state);
+  } else {
+    photometric_update(in_view, state);
+  }
   stats.set(Column::kJacobianUpdateMs, lap.lap_ms());
   local_mapping(lidar, state);
+  if (as_union && config_.sd_map_points) info_.sd_generated = sd_.generate(lidar, lidar_prior_, state);
   stats.set(Column::kGenerateMs, lap.lap_ms());
   sd_.update_map_points(targets_, state);
   sd_.maintain_map(state);
@@ -350,6 +481,11 @@ void HybridUpdater::update(const ImageFrame& image, const lio::LidarFrameContext
   stats.set(Column::kMapPointsCarried, info_.carried);
   stats.set(Column::kMapPointsReused, info_.reused);
   stats.set(Column::kMapPointsCreated, info_.created);
+  if (as_union) {
+    stats.set(Column::kHybridSdCandidates, info_.sd_candidates);
+    stats.set(Column::kHybridContradicted, info_.contradicted);
+    stats.set(Column::kHybridValidated, info_.validated);
+  }
   std::swap(previous_, current_);
   std::swap(previous_anchor_, current_anchor_);
   // VIO time of the frame, feature extraction included wherever it ran (the

@@ -36,7 +36,7 @@ struct Step {
 /// applied to the posterior of frame k-1 plus `drift_x` along x (an
 /// unobservable LiDAR direction); the scan is placed with that prior, as
 /// the LIO step would. `garbage`: every image is noise.
-std::vector<Step> run(HybridUpdater& updater, testing::PlaneScene& scene, int frames, double drift_x,
+std::vector<Step> run(lio::VisualUpdater& updater, testing::PlaneScene& scene, int frames, double drift_x,
                       bool garbage = false, bool prepare_first = false,
                       const std::function<void(int, cv::Mat&)>& edit = {}) {
   std::vector<Step> out;
@@ -64,9 +64,10 @@ std::vector<Step> run(HybridUpdater& updater, testing::PlaneScene& scene, int fr
     updater.update(image, ctx, state, s.stats);
     error = state.p_world_imu - truth.p_world_imu;
     s.error_m = error.norm();
-    s.outcome = updater.last_info().outcome;
-    if (std::getenv("HYBRID_TEST_VERBOSE") != nullptr) {
-      const HybridFrameInfo& i = updater.last_info();
+    const auto* hybrid = dynamic_cast<const HybridUpdater*>(&updater);
+    if (hybrid != nullptr) s.outcome = hybrid->last_info().outcome;
+    if (hybrid != nullptr && std::getenv("HYBRID_TEST_VERBOSE") != nullptr) {
+      const HybridFrameInfo& i = hybrid->last_info();
       std::printf("k=%d prior=%.4f post=%.4f outcome=%d corr=%d inl=%d patches=%d carried=%d created=%d rms %.2f->%.2f feat=%.0f\n", k,
                   s.prior_error_m, s.error_m, static_cast<int>(i.outcome), i.correspondences, i.inliers, i.patches,
                   i.carried, i.created, i.prior_rms_px, i.post_rms_px, s.stats.get(Column::kFeatureNum));
@@ -189,10 +190,12 @@ TEST(HybridUpdater, PatchErrorGateDropsPatchesThatDisagreeWithTheirReference) {
     cv::Mat left = image.colRange(0, image.cols / 2);
     left.convertTo(left, -1, 1.5, 0.0);
   };
-  HybridConfig ungated;
+  HybridConfig inliers;
+  inliers.patch_set = "inliers";  // the gate on the inliers' patches (sparse-direct's are gated by retrieve)
+  HybridConfig ungated = inliers;
   ungated.patch_error_gate = false;
   testing::PlaneScene scene_a, scene_b;
-  auto gated = make(scene_a);
+  auto gated = make(scene_a, inliers);
   auto all = make(scene_b, ungated);
   const auto a = run(*gated, scene_a, 7, 0.0, false, false, brighten_left);
   const auto b = run(*all, scene_b, 7, 0.0, false, false, brighten_left);
@@ -215,12 +218,14 @@ TEST(HybridUpdater, PatchErrorGateDropsPatchesThatDisagreeWithTheirReference) {
 // frame has at least as many patches as with the inliers alone, and more once tracks have ended.
 // hybrid.cell_choice=oldest: each cell takes the inlier with the oldest map point, so the patches are older.
 TEST(HybridUpdater, FillFromMapAndOldestChoiceChangeWhichPatchesAreUsed) {
-  HybridConfig fill = abundant();
+  HybridConfig inliers = abundant();
+  inliers.patch_set = "inliers";  // both options choose among the inliers' patches
+  HybridConfig fill = inliers;
   fill.fill_from_map = true;
-  HybridConfig oldest = abundant();
+  HybridConfig oldest = inliers;
   oldest.cell_choice = "oldest";
   testing::PlaneScene scene_a, scene_b, scene_c;
-  auto inliers_only = make(scene_a, abundant());
+  auto inliers_only = make(scene_a, inliers);
   auto filled = make(scene_b, fill);
   auto old_first = make(scene_c, oldest);
   const int frames = 12;
@@ -244,6 +249,46 @@ TEST(HybridUpdater, FillFromMapAndOldestChoiceChangeWhichPatchesAreUsed) {
   HybridConfig bad;
   bad.cell_choice = "newest";
   EXPECT_THROW(make(scene_a, bad), Error);
+}
+
+// hybrid.patch_set=union (the default, issue 26): the update runs on sparse-direct's own candidates, less those
+// whose track RANSAC rejected, plus the inliers' patches in the cells they leave empty. So a frame has at least
+// as many patches as sparse-direct alone on the same frames (the inliers-only update of the paper's text, fewer),
+// and the drift is corrected as well.
+TEST(HybridUpdater, UnionUsesAtLeastTheSparseDirectPatches) {
+  testing::PlaneScene scene_sd, scene_u, scene_i;
+  vio::SparseDirectUpdater sd(scene_sd.sensors(), vio::VioConfig{});
+  HybridConfig inliers;
+  inliers.patch_set = "inliers";
+  auto with_union = make(scene_u);
+  auto inliers_only = make(scene_i, inliers);
+  const int frames = 12;
+  const double drift = 0.01;
+  const auto a = run(sd, scene_sd, frames, drift);
+  const auto b = run(*with_union, scene_u, frames, drift);
+  const auto c = run(*inliers_only, scene_i, frames, drift);
+  double patches_sd = 0.0, patches_union = 0.0, patches_inliers = 0.0, validated = 0.0;
+  for (int k = 2; k < frames; ++k) {
+    EXPECT_LT(b[k].error_m, 0.2 * drift) << "frame " << k;
+    EXPECT_EQ(b[k].outcome, UpdateOutcome::kApplied) << "frame " << k;
+    patches_sd += a[k].stats.get(Column::kSparseMapSize);
+    patches_union += b[k].stats.get(Column::kSparseMapSize);
+    patches_inliers += c[k].stats.get(Column::kSparseMapSize);
+    validated += b[k].stats.get(Column::kHybridValidated);
+    EXPECT_LE(b[k].stats.get(Column::kHybridSdCandidates), b[k].stats.get(Column::kSparseMapSize));
+  }
+  EXPECT_GE(patches_union, patches_sd);
+  EXPECT_LT(patches_inliers, patches_sd);
+  EXPECT_GT(validated, 0.1 * patches_union);  // the features validate part of them
+  std::printf("patches per frame: sparse-direct %.1f, union %.1f (validated %.1f), inliers only %.1f\n",
+              patches_sd / (frames - 2), patches_union / (frames - 2), validated / (frames - 2),
+              patches_inliers / (frames - 2));
+  HybridConfig bad;
+  bad.patch_set = "all";
+  EXPECT_THROW(make(scene_sd, bad), Error);
+  bad = HybridConfig{};
+  bad.union_cell = "none";
+  EXPECT_THROW(make(scene_sd, bad), Error);
 }
 
 TEST(HybridUpdater, NegativeReprojectionSigmaIsAConfigError) {

@@ -63,7 +63,11 @@ namespace hylivo {
   X(kHybridOutcome,          "hybrid_outcome")                                           \
   X(kMapPointsCarried,       "map_points_carried")                                       \
   X(kMapPointsReused,        "map_points_reused")                                        \
-  X(kMapPointsCreated,       "map_points_created")
+  X(kMapPointsCreated,       "map_points_created")                                     \
+  /* hybrid patch_set=union (issue 26) */                                                \
+  X(kHybridSdCandidates,     "hybrid_sd_candidates")                                     \
+  X(kHybridContradicted,     "hybrid_contradicted")                                      \
+  X(kHybridValidated,        "hybrid_validated")
 // clang-format on
 
 enum class Column : std::size_t {

@@ -38,6 +38,26 @@ struct HybridConfig {
   /// Which inlier a grid cell takes: "confidence" (the most confident match) or "oldest" (the map point with
   /// the oldest observation: the longest-lived anchor).
   std::string cell_choice = "confidence";
+  /// Which patches the sparse-direct update of a frame runs on (issue 26). "union": sparse-direct's own
+  /// candidates (retrieveFromVisualSparseMap, the same patch gate) less those the features contradict (a map
+  /// point whose track RANSAC rejected), plus the inliers' patches in the cells left empty; with too few
+  /// inliers, sparse-direct's candidates alone. "inliers": the paper's text read literally, the inliers'
+  /// patches only (no update with too few inliers).
+  std::string patch_set = "union";
+  /// patch_set=union: the map also takes sparse-direct's own new points (generateVisualMapPoints, best
+  /// Shi-Tomasi LiDAR point per empty cell), beside the keypoints' (false: the keypoints' only).
+  bool sd_map_points = true;
+  /// patch_set=union: drop the sparse-direct candidates whose map point's track RANSAC found an outlier.
+  bool reject_outlier_tracks = true;
+  /// patch_set=union: where an inlier's map point and sparse-direct's candidate share a cell: "sd" (the
+  /// candidate keeps the cell; inliers fill the empty ones), "inlier" (the inlier replaces it), "both".
+  std::string union_cell = "sd";
+  /// patch_set=union: a validated patch (an inlier's map point) counts this many times in the update (1: as
+  /// any other patch).
+  int inlier_weight = 1;
+  /// patch_set=union: undo an update that moves the pose beyond max_update_sigma or worsens the inliers'
+  /// reprojection error (the do-no-harm guard of the inliers-only update; false: as sparse-direct, none).
+  bool union_guard = false;
 };
 
 template <class V>
@@ -79,6 +99,19 @@ void fields(V& v, HybridConfig& c) {
   v("cell_choice", c.cell_choice,
     "which inlier a grid cell takes: confidence (the most confident match) or oldest (the map point observed "
     "longest ago: the longest-lived anchor)");
+  v("patch_set", c.patch_set,
+    "patches of the sparse-direct update: union (sparse-direct's candidates less those whose track RANSAC "
+    "rejected, plus the inliers' patches in empty cells) or inliers (the inliers' patches only)");
+  v("sd_map_points", c.sd_map_points,
+    "patch_set=union: also create sparse-direct's own map points (best Shi-Tomasi LiDAR point per empty cell)");
+  v("reject_outlier_tracks", c.reject_outlier_tracks,
+    "patch_set=union: drop sparse-direct candidates whose map point's track is a RANSAC outlier");
+  v("union_cell", c.union_cell,
+    "patch_set=union, a cell with an inlier's patch and a sparse-direct candidate: sd (the candidate keeps it), "
+    "inlier (the inlier replaces it) or both");
+  v("inlier_weight", c.inlier_weight, "patch_set=union: a validated patch counts this many times in the update");
+  v("union_guard", c.union_guard,
+    "patch_set=union: undo an update that jumps or worsens the inliers' reprojection (the inliers-only guard)");
 }
 
 }  // namespace hylivo::hybrid

@@ -61,6 +61,10 @@ struct HybridFrameInfo {
   int carried = 0;     ///< keypoint associations carried to the next frame
   int created = 0;     ///< new map points from keypoints
   int reused = 0;      ///< keypoints that took an existing map point (hybrid.reuse_map_points)
+  int sd_candidates = 0;  ///< patch_set=union: sparse-direct candidates kept
+  int contradicted = 0;   ///< patch_set=union: sparse-direct candidates dropped (their track is a RANSAC outlier)
+  int validated = 0;      ///< patch_set=union: patches whose map point is a RANSAC inlier's
+  int sd_generated = 0;   ///< patch_set=union: sparse-direct's own new map points (hybrid.sd_map_points)
   double prior_rms_px = 0.0;  ///< inliers' reprojection error under the prior pose
   double post_rms_px = 0.0;   ///< ... under the posterior
 };
@@ -88,6 +92,10 @@ class HybridUpdater : public lio::VisualUpdater {
   void match_previous(FrameStats& stats);
   void validate(const lio::State& state, FrameStats& stats);
   void select_targets(std::span<const vio::PatchTarget> in_view, const lio::State& state);
+  /// patch_set=union: sparse-direct's candidates less the contradicted ones, plus the inliers' patches.
+  void select_union(std::span<const vio::PatchTarget> in_view, const lio::State& state);
+  void union_update(lio::State& state);
+  [[nodiscard]] bool enough_inliers() const;
   void photometric_update(std::span<const vio::PatchTarget> in_view, lio::State& state);
   /// Iterated update on the inliers' reprojection errors (hybrid.reprojection_sigma_px > 0).
   void geometric_update(lio::State& state) const;
@@ -122,6 +130,10 @@ class HybridUpdater : public lio::VisualUpdater {
   std::vector<unsigned char> corr_inlier_;
   std::vector<vio::PatchTarget> targets_;
   std::vector<unsigned char> cell_taken_;
+  std::vector<int> cell_target_;              ///< patch_set=union: index in targets_ of a cell's patch (-1: none)
+  std::vector<signed char> point_verdict_;    ///< per map point: +1 inlier's, -1 outlier's track, 0 none
+  std::vector<unsigned char> target_validated_;  ///< per targets_ entry: its map point is an inlier's
+  std::vector<vio::PatchTarget> weighted_;    ///< patch_set=union: targets_ with validated ones repeated
   /// A LiDAR point for the keypoint association: world position after the
   /// frame's camera update, and its plane normal (zero: none).
   struct LidarSample {
