@@ -81,6 +81,9 @@ HybridUpdater::HybridUpdater(const SensorConfig& sensors, const vio::VioConfig& 
       sd_(sensors, vio),
       frontend_(checked(std::move(frontend))),
       prefetcher_(*frontend_) {
+  if (config_.patch_set == "union" && config_.separate_maps) {
+    feature_map_ = std::make_unique<vio::SparseDirectUpdater>(sensors, vio);
+  }
   ransac_.set_options(ransac_options(config_, sd_.camera()));
   grid_cell_px_ = std::max(1, sd_.camera().height() / std::max(1, vio.grid_divisor));
   grid_cols_ = (sd_.camera().width() + grid_cell_px_ - 1) / grid_cell_px_;
@@ -90,6 +93,8 @@ HybridUpdater::HybridUpdater(const SensorConfig& sensors, const vio::VioConfig& 
   targets_.reserve(2 * cell_taken_.size());
   target_validated_.reserve(2 * cell_taken_.size());
   weighted_.reserve(2 * cell_taken_.size() * static_cast<std::size_t>(config_.inlier_weight));
+  sd_used_.reserve(cell_taken_.size());
+  feature_used_.reserve(cell_taken_.size());
 }
 
 CameraPose HybridUpdater::camera_pose(const lio::State& state) const {
@@ -120,8 +125,8 @@ void HybridUpdater::extract_current(const ImageFrame& image, FrameStats& stats) 
 }
 
 bool HybridUpdater::anchor_valid(MapPointId id, const Eigen::Vector3d& anchor) const {
-  if (id < 0 || id >= sd_.map().capacity_used()) return false;
-  const vio::VisualPoint& p = sd_.map().point(static_cast<int>(id));
+  if (id < 0 || id >= fmap().map().capacity_used()) return false;
+  const vio::VisualPoint& p = fmap().map().point(static_cast<int>(id));
   return p.alive && p.position == anchor;
 }
 
@@ -157,7 +162,7 @@ void HybridUpdater::validate(const lio::State& state, FrameStats& stats) {
     const Eigen::Vector3d b = sd_.camera().unproject(Eigen::Vector2d(k.x, k.y));
     // A bearing at or behind 90 deg cannot be an inlier: put it far away.
     const Eigen::Vector2d n = b.z() > 1e-3 ? Eigen::Vector2d(b.x() / b.z(), b.y() / b.z()) : Eigen::Vector2d(1e6, 1e6);
-    corr_points_.push_back(sd_.map().point(static_cast<int>(c.map_point)).position);
+    corr_points_.push_back(fmap().map().point(static_cast<int>(c.map_point)).position);
     corr_normalized_.push_back(n);
   }
   const PoseRansacResult r = ransac_.run(camera_pose(state), corr_points_, corr_normalized_, corr_inlier_);
@@ -231,9 +236,10 @@ void HybridUpdater::select_union(std::span<const vio::PatchTarget> in_view, cons
   std::fill(cell_target_.begin(), cell_target_.end(), -1);
   // The verdict of validation on each tracked map point; only a validation that succeeded says anything.
   const bool trusted = enough_inliers();
+  const bool shared = !feature_map_;  // the tracks' map points are sparse-direct's (one map)
   const auto capacity = static_cast<std::size_t>(sd_.map().capacity_used());
   if (point_verdict_.size() < capacity) point_verdict_.resize(capacity, 0);
-  if (trusted) {
+  if (trusted && shared) {
     for (std::size_t i = 0; i < correspondences_.size(); ++i) {
       const auto point = static_cast<std::size_t>(correspondences_[i].map_point);
       if (point < point_verdict_.size()) point_verdict_[point] = corr_inlier_[i] != 0 ? 1 : -1;
@@ -273,10 +279,10 @@ void HybridUpdater::select_union(std::span<const vio::PatchTarget> in_view, cons
     vio::PatchTarget t;
     for (const int i : order_) {
       const auto point = static_cast<int>(correspondences_[static_cast<std::size_t>(i)].map_point);
-      if (!sd_.make_target(point, state, t) || t.cell < 0) continue;
+      if (!fmap().make_target(point, state, t) || t.cell < 0) continue;
       const auto cell = static_cast<std::size_t>(t.cell);
       const int held = cell_target_[cell];
-      if (held >= 0 && targets_[static_cast<std::size_t>(held)].point == point) continue;  // sparse-direct's too
+      if (shared && held >= 0 && targets_[static_cast<std::size_t>(held)].point == point) continue;  // sd's too
       if (cell_taken_[cell] == 2) continue;  // an inlier has the cell
       if (cell_taken_[cell] == 1 && config_.union_cell == "sd") continue;
       if (config_.patch_error_gate && !(t.error <= sd_.error_gate())) {
@@ -285,19 +291,26 @@ void HybridUpdater::select_union(std::span<const vio::PatchTarget> in_view, cons
       }
       if (cell_taken_[cell] == 1 && config_.union_cell == "inlier") {
         targets_[static_cast<std::size_t>(held)] = t;
-        target_validated_[static_cast<std::size_t>(held)] = 1;
+        target_validated_[static_cast<std::size_t>(held)] = 2;
         --info_.sd_candidates;
       } else {
         cell_target_[cell] = static_cast<int>(targets_.size());
         targets_.push_back(t);
-        target_validated_.push_back(1);
+        target_validated_.push_back(2);  // 2: an inlier's patch (of the feature map when separate)
       }
       cell_taken_[cell] = 2;
     }
-    for (std::size_t i = 0; i < correspondences_.size(); ++i) {
-      const auto point = static_cast<std::size_t>(correspondences_[i].map_point);
-      if (point < point_verdict_.size()) point_verdict_[point] = 0;
+    if (shared) {
+      for (std::size_t i = 0; i < correspondences_.size(); ++i) {
+        const auto point = static_cast<std::size_t>(correspondences_[i].map_point);
+        if (point < point_verdict_.size()) point_verdict_[point] = 0;
+      }
     }
+  }
+  sd_used_.clear();
+  feature_used_.clear();
+  for (std::size_t i = 0; i < targets_.size(); ++i) {
+    (shared || target_validated_[i] != 2 ? sd_used_ : feature_used_).push_back(targets_[i]);
   }
   weighted_.assign(targets_.begin(), targets_.end());
   for (std::size_t i = 0; i < targets_.size(); ++i) {
@@ -442,6 +455,13 @@ void HybridUpdater::update(const ImageFrame& image, const lio::LidarFrameContext
   Stopwatch lap;
   sd_.begin_frame(image);
   const std::span<const vio::PatchTarget> in_view = sd_.retrieve(lidar, state);
+  if (feature_map_) {
+    // The keypoints' map: its points in view (for reuse and the tracks' patches) and the LiDAR index of
+    // update_reference_patches(); sparse-direct's retrieve above has already followed the exposure.
+    feature_map_->begin_frame(image);
+    lio::State copy = state;
+    (void)feature_map_->retrieve(lidar, copy);
+  }
   stats.set(Column::kRetrieveMs, lap.lap_ms());
   match_previous(stats);
   lap.restart();
@@ -463,10 +483,17 @@ void HybridUpdater::update(const ImageFrame& image, const lio::LidarFrameContext
   local_mapping(lidar, state);
   if (as_union && config_.sd_map_points) info_.sd_generated = sd_.generate(lidar, lidar_prior_, state);
   stats.set(Column::kGenerateMs, lap.lap_ms());
-  sd_.update_map_points(targets_, state);
+  if (feature_map_) {
+    sd_.update_map_points(sd_used_, state);
+    feature_map_->update_map_points(feature_used_, state);
+    feature_map_->maintain_map(state);
+  } else {
+    sd_.update_map_points(targets_, state);
+  }
   sd_.maintain_map(state);
   stats.set(Column::kUpdateMapPointsMs, lap.lap_ms());
   sd_.update_reference_patches(lidar);
+  if (feature_map_) feature_map_->update_reference_patches(lidar);
   stats.set(Column::kUpdateRefPatchMs, lap.lap_ms());
   stats.set(Column::kSparseMapSize, static_cast<double>(targets_.size()));
   stats.set(Column::kVisualMapPoints, static_cast<double>(sd_.map().size()));
@@ -474,7 +501,11 @@ void HybridUpdater::update(const ImageFrame& image, const lio::LidarFrameContext
   stats.set(Column::kVioPatchesRejected, info_.gate_rejected);
   stats.set(Column::kVioIterations, sd_result_.iterations);
   stats.set(Column::kVioStepRejected, sd_result_.rejected_steps);
-  if (!targets_.empty()) stats.set(Column::kPatchAgeS, sd_.median_age_s(targets_));
+  if (feature_map_) {
+    if (!sd_used_.empty()) stats.set(Column::kPatchAgeS, sd_.median_age_s(sd_used_));
+  } else if (!targets_.empty()) {
+    stats.set(Column::kPatchAgeS, sd_.median_age_s(targets_));
+  }
   stats.set(Column::kExposureInv, state.inv_exposure);
   stats.set(Column::kVioResidual, sd_result_.residual_dn);
   stats.set(Column::kHybridOutcome, static_cast<double>(info_.outcome));

@@ -74,9 +74,9 @@ void HybridUpdater::local_mapping(const lio::LidarFrameContext& lidar, const lio
   const auto& keypoints = current_.features.keypoints;
   auto assign = [&](int keypoint, int map_index) {
     current_.map_point[static_cast<std::size_t>(keypoint)] = map_index;
-    current_anchor_[static_cast<std::size_t>(keypoint)] = sd_.map().point(map_index).position;
+    current_anchor_[static_cast<std::size_t>(keypoint)] = fmap().map().point(map_index).position;
     if (static_cast<std::size_t>(map_index) >= point_claimed_.size()) {
-      point_claimed_.resize(static_cast<std::size_t>(sd_.map().capacity_used()), -1);
+      point_claimed_.resize(static_cast<std::size_t>(fmap().map().capacity_used()), -1);
     }
     point_claimed_[static_cast<std::size_t>(map_index)] = current_.stamp;
   };
@@ -86,7 +86,7 @@ void HybridUpdater::local_mapping(const lio::LidarFrameContext& lidar, const lio
   };
   // The LiDAR point lies on the map point's surface (distance along its normal).
   auto on_surface = [&](const Eigen::Vector3d& p, int map_index) {
-    const vio::VisualPoint& m = sd_.map().point(map_index);
+    const vio::VisualPoint& m = fmap().map().point(map_index);
     return std::abs(m.normal.dot(p - m.position)) <= config_.refresh_distance_m;
   };
   // The map points in view, projected under the posterior: a keypoint may take
@@ -95,16 +95,16 @@ void HybridUpdater::local_mapping(const lio::LidarFrameContext& lidar, const lio
   if (config_.reuse_map_points) {
     map_pixels_.clear();
     map_depth_.clear();
-    for (const int q : sd_.visible_points()) {
-      append_projection(sd_.camera(), pose, sd_.map().point(q).position, map_pixels_, map_depth_);
+    for (const int q : fmap().visible_points()) {
+      append_projection(sd_.camera(), pose, fmap().map().point(q).position, map_pixels_, map_depth_);
     }
     map_index_.build(sd_.camera().width(), sd_.camera().height(), map_pixels_, map_depth_);
   }
   auto existing = [&](const features::Keypoint& k, const Eigen::Vector3d& p) {
     const int j = map_index_.lookup(k.x, k.y, config_.lidar_window_px);
     if (j == LidarAssociation::kNone) return -1;
-    const int q = sd_.visible_points()[static_cast<std::size_t>(j)];
-    return sd_.map().point(q).alive && !claimed(q) && on_surface(p, q) ? q : -1;
+    const int q = fmap().visible_points()[static_cast<std::size_t>(j)];
+    return fmap().map().point(q).alive && !claimed(q) && on_surface(p, q) ? q : -1;
   };
   auto create = [&](int keypoint, int lidar_index) {
     const LidarSample& l = lidar_points_[static_cast<std::size_t>(lidar_index)];
@@ -118,7 +118,7 @@ void HybridUpdater::local_mapping(const lio::LidarFrameContext& lidar, const lio
     }
     // Without a plane normal the point faces the camera.
     const Eigen::Vector3d normal = l.n.squaredNorm() > 0.5 ? l.n : Eigen::Vector3d((camera_centre - l.p).normalized());
-    const int id = sd_.add_map_point(l.p, normal, state);
+    const int id = fmap().add_map_point(l.p, normal, state);
     if (id < 0) return;
     assign(keypoint, id);
     ++info_.created;

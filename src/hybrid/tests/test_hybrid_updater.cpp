@@ -151,7 +151,7 @@ double median_age_frames(const HybridUpdater& u) {
   std::vector<double> ages;
   for (const MapPointId id : f.map_point) {
     if (id == kNoMapPoint) continue;
-    const TimeNs first = u.sparse_direct().map().point(static_cast<int>(id)).oldest_stamp(f.stamp);
+    const TimeNs first = u.feature_map().map().point(static_cast<int>(id)).oldest_stamp(f.stamp);
     ages.push_back(to_seconds(f.stamp - first) / kDt);
   }
   if (ages.empty()) return 0.0;
@@ -279,7 +279,7 @@ TEST(HybridUpdater, UnionUsesAtLeastTheSparseDirectPatches) {
   }
   EXPECT_GE(patches_union, patches_sd);
   EXPECT_LT(patches_inliers, patches_sd);
-  EXPECT_GT(validated, 0.1 * patches_union);  // the features validate part of them
+  EXPECT_GT(validated, 0.1 * patches_union);  // the inliers add their patches beside sparse-direct's
   std::printf("patches per frame: sparse-direct %.1f, union %.1f (validated %.1f), inliers only %.1f\n",
               patches_sd / (frames - 2), patches_union / (frames - 2), validated / (frames - 2),
               patches_inliers / (frames - 2));

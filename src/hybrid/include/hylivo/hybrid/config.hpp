@@ -47,11 +47,15 @@ struct HybridConfig {
   /// patch_set=union: the map also takes sparse-direct's own new points (generateVisualMapPoints, best
   /// Shi-Tomasi LiDAR point per empty cell), beside the keypoints' (false: the keypoints' only).
   bool sd_map_points = true;
+  /// patch_set=union: the keypoints' map points live in a visual map of their own, so that they do not take
+  /// sparse-direct's cells in retrieveFromVisualSparseMap (its map and candidates stay sparse-direct's); false:
+  /// one map for both (then reject_outlier_tracks can act on sparse-direct's candidates that a track carries).
+  bool separate_maps = true;
   /// patch_set=union: drop the sparse-direct candidates whose map point's track RANSAC found an outlier.
   bool reject_outlier_tracks = true;
   /// patch_set=union: where an inlier's map point and sparse-direct's candidate share a cell: "sd" (the
   /// candidate keeps the cell; inliers fill the empty ones), "inlier" (the inlier replaces it), "both".
-  std::string union_cell = "sd";
+  std::string union_cell = "both";
   /// patch_set=union: a validated patch (an inlier's map point) counts this many times in the update (1: as
   /// any other patch).
   int inlier_weight = 1;
@@ -104,6 +108,9 @@ void fields(V& v, HybridConfig& c) {
     "rejected, plus the inliers' patches in empty cells) or inliers (the inliers' patches only)");
   v("sd_map_points", c.sd_map_points,
     "patch_set=union: also create sparse-direct's own map points (best Shi-Tomasi LiDAR point per empty cell)");
+  v("separate_maps", c.separate_maps,
+    "patch_set=union: the keypoints' map points in a visual map of their own (sparse-direct's map and candidates "
+    "stay its own); false: one map for both");
   v("reject_outlier_tracks", c.reject_outlier_tracks,
     "patch_set=union: drop sparse-direct candidates whose map point's track is a RANSAC outlier");
   v("union_cell", c.union_cell,

@@ -85,6 +85,8 @@ class HybridUpdater : public lio::VisualUpdater {
   [[nodiscard]] const HybridFrameInfo& last_info() const { return info_; }
   [[nodiscard]] const TrackedFrame& current_frame() const { return previous_; }
   [[nodiscard]] const vio::SparseDirectUpdater& sparse_direct() const { return sd_; }
+  /// The map the keypoints' map points live in (sparse_direct() unless patch_set=union with separate_maps).
+  [[nodiscard]] const vio::SparseDirectUpdater& feature_map() const { return fmap(); }
 
  private:
   [[nodiscard]] CameraPose camera_pose(const lio::State& state) const;
@@ -106,8 +108,13 @@ class HybridUpdater : public lio::VisualUpdater {
   [[nodiscard]] bool anchor_valid(MapPointId id, const Eigen::Vector3d& anchor) const;
   double inlier_rms(const CameraPose& pose) const;
 
+  /// The visual map the keypoints' map points live in: feature_map_ (patch_set=union, separate_maps) or sd_.
+  [[nodiscard]] vio::SparseDirectUpdater& fmap() { return feature_map_ ? *feature_map_ : sd_; }
+  [[nodiscard]] const vio::SparseDirectUpdater& fmap() const { return feature_map_ ? *feature_map_ : sd_; }
+
   HybridConfig config_;
   vio::SparseDirectUpdater sd_;
+  std::unique_ptr<vio::SparseDirectUpdater> feature_map_;  ///< the keypoints' map (separate_maps)
   std::unique_ptr<FeatureFrontend> frontend_;
   PoseRansac ransac_;
   LidarAssociation association_;
@@ -134,6 +141,7 @@ class HybridUpdater : public lio::VisualUpdater {
   std::vector<signed char> point_verdict_;    ///< per map point: +1 inlier's, -1 outlier's track, 0 none
   std::vector<unsigned char> target_validated_;  ///< per targets_ entry: its map point is an inlier's
   std::vector<vio::PatchTarget> weighted_;    ///< patch_set=union: targets_ with validated ones repeated
+  std::vector<vio::PatchTarget> sd_used_, feature_used_;  ///< targets_ by the map they come from (separate_maps)
   /// A LiDAR point for the keypoint association: world position after the
   /// frame's camera update, and its plane normal (zero: none).
   struct LidarSample {
