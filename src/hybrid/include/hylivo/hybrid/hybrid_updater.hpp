@@ -8,8 +8,12 @@
 //   3. matches whose previous keypoint carries a map point -> 2D-3D
 //      correspondences -> RANSAC on the reprojection error under the
 //      predicted (post-LIO) camera pose -> inliers
-//   4. computeJacobianAndUpdateEKF on the patches of the inliers' map points
-//      only (at most one per grid cell); do no harm: too few inliers skip the
+//   4. computeJacobianAndUpdateEKF on sparse-direct's own candidates plus the
+//      inliers' patches (hybrid.patch_set=union, the default; the keypoints'
+//      map points in a map of their own, sparse-direct's map points made by
+//      its generate(); too few inliers: sparse-direct's candidates alone), or
+//      (patch_set=inliers) on the patches of the inliers' map points only (at
+//      most one per grid cell); do no harm there: too few inliers skip the
 //      update, and an update that moves the pose beyond `max_update_sigma`
 //      prior sigmas or worsens the inliers' reprojection error is undone
 //   5. generateVisualMapPoints, descriptor-based: each inlier keypoint, and
