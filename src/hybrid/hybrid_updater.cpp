@@ -41,6 +41,15 @@ void check_config(const HybridConfig& c) {
   if (c.cell_choice != "confidence" && c.cell_choice != "oldest") {
     fail(ErrorCode::kConfig, "hybrid.cell_choice must be confidence or oldest (got '{}')", c.cell_choice);
   }
+  if (c.patch_set != "union" && c.patch_set != "inliers") {
+    fail(ErrorCode::kConfig, "hybrid.patch_set must be union or inliers (got '{}')", c.patch_set);
+  }
+  if (c.union_cell != "sd" && c.union_cell != "inlier" && c.union_cell != "both") {
+    fail(ErrorCode::kConfig, "hybrid.union_cell must be sd, inlier or both (got '{}')", c.union_cell);
+  }
+  if (c.inlier_weight < 1 || c.inlier_weight > 8) {
+    fail(ErrorCode::kConfig, "hybrid.inlier_weight must be in [1, 8] (got {})", c.inlier_weight);
+  }
   if (!(c.lidar_memory_s >= 0.0 && c.lidar_memory_s <= 10.0)) {
     fail(ErrorCode::kConfig, "hybrid.lidar_memory_s must be in [0, 10] s (got {})", c.lidar_memory_s);
   }
@@ -72,12 +81,20 @@ HybridUpdater::HybridUpdater(const SensorConfig& sensors, const vio::VioConfig& 
       sd_(sensors, vio),
       frontend_(checked(std::move(frontend))),
       prefetcher_(*frontend_) {
+  if (config_.patch_set == "union" && config_.separate_maps) {
+    feature_map_ = std::make_unique<vio::SparseDirectUpdater>(sensors, vio);
+  }
   ransac_.set_options(ransac_options(config_, sd_.camera()));
   grid_cell_px_ = std::max(1, sd_.camera().height() / std::max(1, vio.grid_divisor));
   grid_cols_ = (sd_.camera().width() + grid_cell_px_ - 1) / grid_cell_px_;
   const int grid_rows = (sd_.camera().height() + grid_cell_px_ - 1) / grid_cell_px_;
   cell_taken_.assign(static_cast<std::size_t>(grid_cols_ * grid_rows), 0);
-  targets_.reserve(cell_taken_.size());
+  cell_target_.assign(cell_taken_.size(), -1);
+  targets_.reserve(2 * cell_taken_.size());
+  target_validated_.reserve(2 * cell_taken_.size());
+  weighted_.reserve(2 * cell_taken_.size() * static_cast<std::size_t>(config_.inlier_weight));
+  sd_used_.reserve(cell_taken_.size());
+  feature_used_.reserve(cell_taken_.size());
 }
 
 CameraPose HybridUpdater::camera_pose(const lio::State& state) const {
@@ -108,8 +125,8 @@ void HybridUpdater::extract_current(const ImageFrame& image, FrameStats& stats) 
 }
 
 bool HybridUpdater::anchor_valid(MapPointId id, const Eigen::Vector3d& anchor) const {
-  if (id < 0 || id >= sd_.map().capacity_used()) return false;
-  const vio::VisualPoint& p = sd_.map().point(static_cast<int>(id));
+  if (id < 0 || id >= fmap().map().capacity_used()) return false;
+  const vio::VisualPoint& p = fmap().map().point(static_cast<int>(id));
   return p.alive && p.position == anchor;
 }
 
@@ -145,7 +162,7 @@ void HybridUpdater::validate(const lio::State& state, FrameStats& stats) {
     const Eigen::Vector3d b = sd_.camera().unproject(Eigen::Vector2d(k.x, k.y));
     // A bearing at or behind 90 deg cannot be an inlier: put it far away.
     const Eigen::Vector2d n = b.z() > 1e-3 ? Eigen::Vector2d(b.x() / b.z(), b.y() / b.z()) : Eigen::Vector2d(1e6, 1e6);
-    corr_points_.push_back(sd_.map().point(static_cast<int>(c.map_point)).position);
+    corr_points_.push_back(fmap().map().point(static_cast<int>(c.map_point)).position);
     corr_normalized_.push_back(n);
   }
   const PoseRansacResult r = ransac_.run(camera_pose(state), corr_points_, corr_normalized_, corr_inlier_);
@@ -204,6 +221,123 @@ void HybridUpdater::select_targets(std::span<const vio::PatchTarget> in_view, co
     }
   }
   info_.patches = static_cast<int>(targets_.size());
+}
+
+bool HybridUpdater::enough_inliers() const {
+  const int needed = std::max(config_.min_inliers,
+                              static_cast<int>(std::ceil(config_.min_inlier_ratio * info_.correspondences)));
+  return info_.correspondences > 0 && info_.inliers >= needed;
+}
+
+void HybridUpdater::select_union(std::span<const vio::PatchTarget> in_view, const lio::State& state) {
+  targets_.clear();
+  target_validated_.clear();
+  std::fill(cell_taken_.begin(), cell_taken_.end(), 0);
+  std::fill(cell_target_.begin(), cell_target_.end(), -1);
+  // The verdict of validation on each tracked map point; only a validation that succeeded says anything.
+  const bool trusted = enough_inliers();
+  const bool shared = !feature_map_;  // the tracks' map points are sparse-direct's (one map)
+  const auto capacity = static_cast<std::size_t>(sd_.map().capacity_used());
+  if (point_verdict_.size() < capacity) point_verdict_.resize(capacity, 0);
+  if (trusted && shared) {
+    for (std::size_t i = 0; i < correspondences_.size(); ++i) {
+      const auto point = static_cast<std::size_t>(correspondences_[i].map_point);
+      if (point < point_verdict_.size()) point_verdict_[point] = corr_inlier_[i] != 0 ? 1 : -1;
+    }
+  }
+  auto verdict = [&](int point) {
+    return point >= 0 && static_cast<std::size_t>(point) < point_verdict_.size()
+               ? point_verdict_[static_cast<std::size_t>(point)]
+               : static_cast<signed char>(0);
+  };
+  // Sparse-direct's candidates (one per cell, already through the patch gate), less the contradicted ones.
+  for (const vio::PatchTarget& t : in_view) {
+    const signed char v = verdict(t.point);
+    if (v < 0 && config_.reject_outlier_tracks) {
+      ++info_.contradicted;
+      continue;
+    }
+    if (t.cell >= 0) {
+      cell_taken_[static_cast<std::size_t>(t.cell)] = 1;
+      cell_target_[static_cast<std::size_t>(t.cell)] = static_cast<int>(targets_.size());
+    }
+    targets_.push_back(t);
+    target_validated_.push_back(v > 0 ? 1 : 0);
+  }
+  info_.sd_candidates = static_cast<int>(targets_.size());
+  if (trusted) {
+    // The inliers' patches, most confident first, under the same patch gate.
+    order_.clear();
+    for (int i = 0; i < static_cast<int>(correspondences_.size()); ++i) {
+      if (corr_inlier_[static_cast<std::size_t>(i)] != 0) order_.push_back(i);
+    }
+    std::sort(order_.begin(), order_.end(), [&](int a, int b) {
+      const float ca = correspondences_[static_cast<std::size_t>(a)].confidence;
+      const float cb = correspondences_[static_cast<std::size_t>(b)].confidence;
+      return ca != cb ? ca > cb : a < b;
+    });
+    vio::PatchTarget t;
+    for (const int i : order_) {
+      const auto point = static_cast<int>(correspondences_[static_cast<std::size_t>(i)].map_point);
+      if (!fmap().make_target(point, state, t) || t.cell < 0) continue;
+      const auto cell = static_cast<std::size_t>(t.cell);
+      const int held = cell_target_[cell];
+      if (shared && held >= 0 && targets_[static_cast<std::size_t>(held)].point == point) continue;  // sd's too
+      if (cell_taken_[cell] == 2) continue;  // an inlier has the cell
+      if (cell_taken_[cell] == 1 && config_.union_cell == "sd") continue;
+      if (config_.patch_error_gate && !(t.error <= sd_.error_gate())) {
+        ++info_.gate_rejected;
+        continue;
+      }
+      if (cell_taken_[cell] == 1 && config_.union_cell == "inlier") {
+        targets_[static_cast<std::size_t>(held)] = t;
+        target_validated_[static_cast<std::size_t>(held)] = 2;
+        --info_.sd_candidates;
+      } else {
+        cell_target_[cell] = static_cast<int>(targets_.size());
+        targets_.push_back(t);
+        target_validated_.push_back(2);  // 2: an inlier's patch (of the feature map when separate)
+      }
+      cell_taken_[cell] = 2;
+    }
+    if (shared) {
+      for (std::size_t i = 0; i < correspondences_.size(); ++i) {
+        const auto point = static_cast<std::size_t>(correspondences_[i].map_point);
+        if (point < point_verdict_.size()) point_verdict_[point] = 0;
+      }
+    }
+  }
+  sd_used_.clear();
+  feature_used_.clear();
+  for (std::size_t i = 0; i < targets_.size(); ++i) {
+    (shared || target_validated_[i] != 2 ? sd_used_ : feature_used_).push_back(targets_[i]);
+  }
+  weighted_.assign(targets_.begin(), targets_.end());
+  for (std::size_t i = 0; i < targets_.size(); ++i) {
+    if (target_validated_[i] == 0) continue;
+    ++info_.validated;
+    for (int k = 1; k < config_.inlier_weight; ++k) weighted_.push_back(targets_[i]);
+  }
+  info_.patches = static_cast<int>(targets_.size());
+}
+
+void HybridUpdater::union_update(lio::State& state) {
+  const bool trusted = enough_inliers();
+  if (targets_.empty()) {
+    info_.outcome = info_.correspondences == 0 ? UpdateOutcome::kNoCorrespondences : UpdateOutcome::kNoPatches;
+    return;
+  }
+  const lio::State prior = state;
+  if (trusted && config_.reprojection_sigma_px > 0.0) geometric_update(state);
+  const vio::SparseDirectResult r = sd_.update_on(weighted_, state);
+  sd_result_ = r;
+  if (!r.updated && !(trusted && config_.reprojection_sigma_px > 0.0)) {
+    info_.outcome = UpdateOutcome::kNoPatches;
+    return;
+  }
+  // Applied with a validation that succeeded; otherwise sparse-direct's candidates alone (outcome 1).
+  info_.outcome = trusted ? UpdateOutcome::kApplied : UpdateOutcome::kFallbackSd;
+  if (config_.union_guard && reject_update(prior, state, trusted)) state = prior;
 }
 
 double HybridUpdater::inlier_rms(const CameraPose& pose) const {
@@ -321,21 +455,45 @@ void HybridUpdater::update(const ImageFrame& image, const lio::LidarFrameContext
   Stopwatch lap;
   sd_.begin_frame(image);
   const std::span<const vio::PatchTarget> in_view = sd_.retrieve(lidar, state);
+  if (feature_map_) {
+    // The keypoints' map: its points in view (for reuse and the tracks' patches) and the LiDAR index of
+    // update_reference_patches(); sparse-direct's retrieve above has already followed the exposure.
+    feature_map_->begin_frame(image);
+    lio::State copy = state;
+    (void)feature_map_->retrieve(lidar, copy);
+  }
   stats.set(Column::kRetrieveMs, lap.lap_ms());
   match_previous(stats);
   lap.restart();
   validate(state, stats);
   lap.restart();
-  select_targets(in_view, state);
+  const bool as_union = config_.patch_set == "union";
+  if (as_union) {
+    select_union(in_view, state);
+  } else {
+    select_targets(in_view, state);
+  }
   lidar_prior_ = state;
-  photometric_update(in_view, state);
+  if (as_union) {
+    union_update(state);
+  } else {
+    photometric_update(in_view, state);
+  }
   stats.set(Column::kJacobianUpdateMs, lap.lap_ms());
   local_mapping(lidar, state);
+  if (as_union && config_.sd_map_points) info_.sd_generated = sd_.generate(lidar, lidar_prior_, state);
   stats.set(Column::kGenerateMs, lap.lap_ms());
-  sd_.update_map_points(targets_, state);
+  if (feature_map_) {
+    sd_.update_map_points(sd_used_, state);
+    feature_map_->update_map_points(feature_used_, state);
+    feature_map_->maintain_map(state);
+  } else {
+    sd_.update_map_points(targets_, state);
+  }
   sd_.maintain_map(state);
   stats.set(Column::kUpdateMapPointsMs, lap.lap_ms());
   sd_.update_reference_patches(lidar);
+  if (feature_map_) feature_map_->update_reference_patches(lidar);
   stats.set(Column::kUpdateRefPatchMs, lap.lap_ms());
   stats.set(Column::kSparseMapSize, static_cast<double>(targets_.size()));
   stats.set(Column::kVisualMapPoints, static_cast<double>(sd_.map().size()));
@@ -343,7 +501,11 @@ void HybridUpdater::update(const ImageFrame& image, const lio::LidarFrameContext
   stats.set(Column::kVioPatchesRejected, info_.gate_rejected);
   stats.set(Column::kVioIterations, sd_result_.iterations);
   stats.set(Column::kVioStepRejected, sd_result_.rejected_steps);
-  if (!targets_.empty()) stats.set(Column::kPatchAgeS, sd_.median_age_s(targets_));
+  if (feature_map_) {
+    if (!sd_used_.empty()) stats.set(Column::kPatchAgeS, sd_.median_age_s(sd_used_));
+  } else if (!targets_.empty()) {
+    stats.set(Column::kPatchAgeS, sd_.median_age_s(targets_));
+  }
   stats.set(Column::kExposureInv, state.inv_exposure);
   stats.set(Column::kVioResidual, sd_result_.residual_dn);
   stats.set(Column::kVioBrightnessSpread, sd_result_.brightness_spread);
@@ -351,6 +513,11 @@ void HybridUpdater::update(const ImageFrame& image, const lio::LidarFrameContext
   stats.set(Column::kMapPointsCarried, info_.carried);
   stats.set(Column::kMapPointsReused, info_.reused);
   stats.set(Column::kMapPointsCreated, info_.created);
+  if (as_union) {
+    stats.set(Column::kHybridSdCandidates, info_.sd_candidates);
+    stats.set(Column::kHybridContradicted, info_.contradicted);
+    stats.set(Column::kHybridValidated, info_.validated);
+  }
   std::swap(previous_, current_);
   std::swap(previous_anchor_, current_anchor_);
   // VIO time of the frame, feature extraction included wherever it ran (the

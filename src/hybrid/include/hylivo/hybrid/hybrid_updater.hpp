@@ -8,8 +8,12 @@
 //   3. matches whose previous keypoint carries a map point -> 2D-3D
 //      correspondences -> RANSAC on the reprojection error under the
 //      predicted (post-LIO) camera pose -> inliers
-//   4. computeJacobianAndUpdateEKF on the patches of the inliers' map points
-//      only (at most one per grid cell); do no harm: too few inliers skip the
+//   4. computeJacobianAndUpdateEKF on sparse-direct's own candidates plus the
+//      inliers' patches (hybrid.patch_set=union, the default; the keypoints'
+//      map points in a map of their own, sparse-direct's map points made by
+//      its generate(); too few inliers: sparse-direct's candidates alone), or
+//      (patch_set=inliers) on the patches of the inliers' map points only (at
+//      most one per grid cell); do no harm there: too few inliers skip the
 //      update, and an update that moves the pose beyond `max_update_sigma`
 //      prior sigmas or worsens the inliers' reprojection error is undone
 //   5. generateVisualMapPoints, descriptor-based: each inlier keypoint, and
@@ -61,6 +65,10 @@ struct HybridFrameInfo {
   int carried = 0;     ///< keypoint associations carried to the next frame
   int created = 0;     ///< new map points from keypoints
   int reused = 0;      ///< keypoints that took an existing map point (hybrid.reuse_map_points)
+  int sd_candidates = 0;  ///< patch_set=union: sparse-direct candidates kept
+  int contradicted = 0;   ///< patch_set=union: sparse-direct candidates dropped (their track is a RANSAC outlier)
+  int validated = 0;      ///< patch_set=union: patches whose map point is a RANSAC inlier's
+  int sd_generated = 0;   ///< patch_set=union: sparse-direct's own new map points (hybrid.sd_map_points)
   double prior_rms_px = 0.0;  ///< inliers' reprojection error under the prior pose
   double post_rms_px = 0.0;   ///< ... under the posterior
 };
@@ -81,6 +89,8 @@ class HybridUpdater : public lio::VisualUpdater {
   [[nodiscard]] const HybridFrameInfo& last_info() const { return info_; }
   [[nodiscard]] const TrackedFrame& current_frame() const { return previous_; }
   [[nodiscard]] const vio::SparseDirectUpdater& sparse_direct() const { return sd_; }
+  /// The map the keypoints' map points live in (sparse_direct() unless patch_set=union with separate_maps).
+  [[nodiscard]] const vio::SparseDirectUpdater& feature_map() const { return fmap(); }
 
  private:
   [[nodiscard]] CameraPose camera_pose(const lio::State& state) const;
@@ -88,6 +98,10 @@ class HybridUpdater : public lio::VisualUpdater {
   void match_previous(FrameStats& stats);
   void validate(const lio::State& state, FrameStats& stats);
   void select_targets(std::span<const vio::PatchTarget> in_view, const lio::State& state);
+  /// patch_set=union: sparse-direct's candidates less the contradicted ones, plus the inliers' patches.
+  void select_union(std::span<const vio::PatchTarget> in_view, const lio::State& state);
+  void union_update(lio::State& state);
+  [[nodiscard]] bool enough_inliers() const;
   void photometric_update(std::span<const vio::PatchTarget> in_view, lio::State& state);
   /// Iterated update on the inliers' reprojection errors (hybrid.reprojection_sigma_px > 0).
   void geometric_update(lio::State& state) const;
@@ -98,8 +112,13 @@ class HybridUpdater : public lio::VisualUpdater {
   [[nodiscard]] bool anchor_valid(MapPointId id, const Eigen::Vector3d& anchor) const;
   double inlier_rms(const CameraPose& pose) const;
 
+  /// The visual map the keypoints' map points live in: feature_map_ (patch_set=union, separate_maps) or sd_.
+  [[nodiscard]] vio::SparseDirectUpdater& fmap() { return feature_map_ ? *feature_map_ : sd_; }
+  [[nodiscard]] const vio::SparseDirectUpdater& fmap() const { return feature_map_ ? *feature_map_ : sd_; }
+
   HybridConfig config_;
   vio::SparseDirectUpdater sd_;
+  std::unique_ptr<vio::SparseDirectUpdater> feature_map_;  ///< the keypoints' map (separate_maps)
   std::unique_ptr<FeatureFrontend> frontend_;
   PoseRansac ransac_;
   LidarAssociation association_;
@@ -122,6 +141,11 @@ class HybridUpdater : public lio::VisualUpdater {
   std::vector<unsigned char> corr_inlier_;
   std::vector<vio::PatchTarget> targets_;
   std::vector<unsigned char> cell_taken_;
+  std::vector<int> cell_target_;              ///< patch_set=union: index in targets_ of a cell's patch (-1: none)
+  std::vector<signed char> point_verdict_;    ///< per map point: +1 inlier's, -1 outlier's track, 0 none
+  std::vector<unsigned char> target_validated_;  ///< per targets_ entry: its map point is an inlier's
+  std::vector<vio::PatchTarget> weighted_;    ///< patch_set=union: targets_ with validated ones repeated
+  std::vector<vio::PatchTarget> sd_used_, feature_used_;  ///< targets_ by the map they come from (separate_maps)
   /// A LiDAR point for the keypoint association: world position after the
   /// frame's camera update, and its plane normal (zero: none).
   struct LidarSample {
