@@ -25,13 +25,14 @@ void ImagePyramid::build(const cv::Mat& gray, int levels, const Vignetting* vign
   count_ = levels;
 }
 
-void ImagePyramid::normalize_illumination(int window, double floor) {
+void ImagePyramid::normalize_illumination(int window, double level, double floor) {
   if (window < 3 || count_ < 1) return;
   levels_[0].convertTo(value_, CV_32F);
   cv::blur(value_, mean_, cv::Size(window, window), cv::Point(-1, -1), cv::BORDER_REFLECT);
-  mean_ += static_cast<float>(floor);
-  const double global = cv::mean(levels_[0])[0] + floor;
-  cv::divide(value_, mean_, value_, global);
+  // The floor scales with the image (and half a grey level keeps a black image finite): the result does
+  // not change when the whole image gets brighter or darker.
+  mean_ += static_cast<float>(floor * cv::mean(levels_[0])[0] + 0.5);
+  cv::divide(value_, mean_, value_, level);
   value_.convertTo(levels_[0], CV_8U);
   for (int l = 1; l < count_; ++l) {
     const auto i = static_cast<std::size_t>(l);

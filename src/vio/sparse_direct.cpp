@@ -2,6 +2,7 @@
 // photometric EKF update (computeJacobianAndUpdateEKF).
 #include <hylivo/vio/sparse_direct.hpp>
 
+#include <algorithm>
 #include <cmath>
 
 #include <Eigen/Cholesky>
@@ -14,8 +15,11 @@
 namespace hylivo::vio {
 
 namespace {
-/// Grey levels added to the local mean of the illumination normalisation (no division by a black region).
-constexpr double kIlluminationFloor = 4.0;
+/// The illumination normalisation's output: a surface as bright as its surroundings reads 128 grey levels
+/// (the contrast of a well exposed raw image; 2x its surroundings saturates), and the local mean is
+/// floored at 2 % of the image's mean (a black region is not amplified into noise).
+constexpr double kIlluminationLevel = 128.0;
+constexpr double kIlluminationFloor = 0.02;
 }  // namespace
 
 namespace {
@@ -78,6 +82,7 @@ SparseDirectUpdater::SparseDirectUpdater(const SensorConfig& sensors, const VioC
   scratch_.resize(static_cast<std::size_t>(config_.max_observations * kPatchArea));
   lidar_keys_.reserve(1 << 14);
   voxel_keys_.reserve(1 << 14);
+  visible_.reserve(static_cast<std::size_t>(std::max(config_.max_map_points, 0)));  // every map point at most
   previous_keys_.reserve(cells);
   brightness_ = patch_brightness(config_.patch_brightness);
   raw_width_ = sensors.camera.width;
@@ -148,7 +153,7 @@ void SparseDirectUpdater::begin_frame(const ImageFrame& image) {
   }
   pyramid_.build(*gray, config_.pyramid_levels, &vignetting_);
   if (config_.illumination_window_px > 0) {
-    pyramid_.normalize_illumination(config_.illumination_window_px, kIlluminationFloor);
+    pyramid_.normalize_illumination(config_.illumination_window_px, kIlluminationLevel, kIlluminationFloor);
   }
   stamp_ = image.stamp;
   ++frame_;

@@ -65,10 +65,11 @@ class LightSwitch : public ::testing::Test {
     return n > 0 ? sum / n : 0.0;
   }
 
-  static std::vector<FrameStats> run(double exposure_step) {
+  static std::vector<FrameStats> run(double exposure_step, int illumination_window_px) {
     Config config = load_config((dir() / "config.yaml").string());
     config.frontend = Frontend::kSd;
     config.vio.exposure_step = exposure_step;
+    config.vio.illumination_window_px = illumination_window_px;
     Collect sink;
     Odometry odometry(config, sink);
     io::StreamOptions options;
@@ -80,12 +81,29 @@ class LightSwitch : public ::testing::Test {
   }
 };
 
-// The frames right after the switch keep a good share of the patches (those the headlamp lights change
-// less than the global step and fail the gate at it: 41 % here, 56 % at 640x480 on seed 1); through the
-// dark period the count then falls as the lit points leave the view (no new points: the gradients are
-// 6.5x weaker), and it is back after the lamps return. Without the step detection 9 % remain.
+// The defaults: the illumination normalisation divides each image by its local mean, so the switch
+// leaves the texture; the patches stay above half of those before it (the corridor issue's target).
 TEST_F(LightSwitch, PatchesSurviveASixfoldDarkerFrame) {
-  const std::vector<FrameStats> frames = run(1.5);
+  const std::vector<FrameStats> frames = run(1.5, vio::VioConfig{}.illumination_window_px);
+  const double before = patches_used(frames, kSwitchOffS - 1.0, kSwitchOffS);
+  const double first = patches_used(frames, kSwitchOffS + 0.05, kSwitchOffS + 0.5);
+  const double dark = patches_used(frames, kSwitchOffS + 0.05, kSwitchOffS + kDarkS);
+  const double after = patches_used(frames, kSwitchOffS + kDarkS + 0.05, kSwitchOffS + kDarkS + 0.5);
+  std::printf("patches used: %.0f before the switch, %.0f in its first 0.5 s, %.0f over the dark %.1f s, %.0f after\n",
+              before, first, dark, kDarkS, after);
+  ASSERT_GT(before, 20.0);
+  EXPECT_GT(first, 0.5 * before);
+  EXPECT_GT(dark, 0.5 * before);
+  EXPECT_GT(after, 0.5 * before);
+}
+
+// On raw images (vio.illumination_window_px 0) the step detection alone: the frames right after the switch
+// keep a good share of the patches (those the headlamp lights change less than the global step and fail
+// the gate at it: 41 % here, 56 % at 640x480 on seed 1); through the dark period the count then falls as the
+// lit points leave the view (no new points: the gradients are 6.5x weaker), and it is back after the lamps
+// return. Without the step detection 9 % remain.
+TEST_F(LightSwitch, OnRawImagesTheStepDetectionKeepsThem) {
+  const std::vector<FrameStats> frames = run(1.5, 0);
   const double before = patches_used(frames, kSwitchOffS - 1.0, kSwitchOffS);
   const double first = patches_used(frames, kSwitchOffS + 0.05, kSwitchOffS + 0.5);
   const double dark = patches_used(frames, kSwitchOffS + 0.05, kSwitchOffS + kDarkS);
@@ -98,9 +116,9 @@ TEST_F(LightSwitch, PatchesSurviveASixfoldDarkerFrame) {
   EXPECT_GT(after, 0.5 * before);
 }
 
-// FAST-LIVO2's behaviour (no step detection) loses them: the test above can fail.
+// FAST-LIVO2's behaviour (raw images, no step detection) loses them: the tests above can fail.
 TEST_F(LightSwitch, WithoutStepDetectionTheGateRejectsThem) {
-  const std::vector<FrameStats> frames = run(0.0);
+  const std::vector<FrameStats> frames = run(0.0, 0);
   const double before = patches_used(frames, kSwitchOffS - 1.0, kSwitchOffS);
   const double first = patches_used(frames, kSwitchOffS + 0.05, kSwitchOffS + 0.5);
   std::printf("without step detection: %.0f before, %.0f in the first 0.5 s of the dark\n", before, first);

@@ -121,7 +121,7 @@ void BM_NormalizeIllumination(benchmark::State& bm) {
   for (auto _ : bm) {
     pyramid.build(gray, 4);
     const double cpu0 = thread_cpu_ms();
-    pyramid.normalize_illumination(static_cast<int>(bm.range(0)), 4.0);
+    pyramid.normalize_illumination(static_cast<int>(bm.range(0)), 128.0, 0.02);
     cpu_ms.push_back(thread_cpu_ms() - cpu0);
   }
   bm.counters["median_cpu_ms"] = median(cpu_ms);

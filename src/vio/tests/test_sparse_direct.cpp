@@ -105,7 +105,9 @@ TEST_F(SparseDirectScene, RecoversAPerturbedPose) {
 }
 
 TEST_F(SparseDirectScene, InverseExposureFollowsAGainChange) {
-  SparseDirectUpdater sd(sensors, VioConfig{});
+  VioConfig raw;
+  raw.illumination_window_px = 0;  // the normalisation divides a gain change out before τ sees it
+  SparseDirectUpdater sd(sensors, raw);
   lio::State x = pose(0.0, 0.0, -0.1);
   const Frame f0 = render(x, 0, 1.0);
   FrameStats stats;
@@ -125,6 +127,7 @@ TEST_F(SparseDirectScene, ExposureJumpIsResetBeforeTheGate) {
   // filter's τ is tight (the random walk allows ~0.1 % per frame).
   const auto run = [&](double reset_sigma, double gain, FrameStats& stats, bool on_gate = false) {
     VioConfig c;
+    c.illumination_window_px = 0;  // raw images: the jump reaches τ
     c.exposure_reset_sigma = reset_sigma;
     c.exposure_reset_on_gate = on_gate;
     SparseDirectUpdater sd(sensors, c);

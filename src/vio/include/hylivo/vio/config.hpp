@@ -16,10 +16,10 @@ struct VioConfig {
   /// camera followed the light (src/vio/README.md has the measurements).
   double patch_variance_scale = 100.0;
   double outlier_threshold = 1000.0;  ///< reject a point above this squared error per pixel·64
-  /// > 0: every image is divided by its local mean over this many pixels (box) and multiplied by its global
-  /// mean before the pyramid: light that varies slowly across the image (a lamp carried with the camera, a
-  /// shadow's soft edge, light falling off with distance) leaves the texture; a global change stays global
-  /// (the inverse exposure follows it). 0: off (FAST-LIVO2: raw images).
+  /// > 0: every image is divided by its local mean over this many pixels (box) before the pyramid: light
+  /// that varies slowly across the image or in time (a lamp carried with the camera, a shadow's soft edge,
+  /// light falling off with distance, a light switch, the exposure) leaves the texture relative to its
+  /// surroundings, and the inverse exposure has little left to follow. 0: off (FAST-LIVO2: raw images).
   int illumination_window_px = 61;
   double occlusion_depth_jump_m = 0.5;
   double visual_voxel_size_m = 0.5;
@@ -73,8 +73,8 @@ void fields(V& v, VioConfig& c) {
     "with illumination_window_px, 1000 was needed on raw images (src/vio/README.md)");
   v("outlier_threshold", c.outlier_threshold, "patch error rejection threshold (per pixel x 64)");
   v("illumination_window_px", c.illumination_window_px,
-    "> 0: divide every image by its local mean over this window (px), times its global mean, before the "
-    "pyramid (a lamp on the camera, soft shadows: brightness-invariant patches); 0: raw images (FAST-LIVO2)");
+    "> 0: divide every image by its local mean over this window (px) before the pyramid (a lamp on the camera, "
+    "soft shadows, light switches: brightness-invariant patches); 0: raw images (FAST-LIVO2)");
   v("occlusion_depth_jump_m", c.occlusion_depth_jump_m, "depth jump that marks an occlusion (m)");
   v("visual_voxel_size_m", c.visual_voxel_size_m, "voxel edge of the visual map (m)");
   v("max_observations", c.max_observations, "observations kept per map point");

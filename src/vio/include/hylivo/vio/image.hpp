@@ -46,11 +46,11 @@ class ImagePyramid {
   /// Builds the levels from an 8-bit mono image (copied into reused buffers;
   /// with an enabled `vignetting`, divided by it on the way into level 0).
   void build(const cv::Mat& gray, int levels, const Vignetting* vignetting = nullptr);
-  /// Divides level 0 by its local mean over a window×window box (plus `floor` grey levels) and multiplies
-  /// it by the image's mean: what varies slowly across the image (a lamp's cone, light falling off with
-  /// distance, a shadow's edge) leaves the texture, and a global change stays one (the inverse exposure
-  /// still follows it). Call after build(); rebuilds the coarser levels.
-  void normalize_illumination(int window, double floor);
+  /// Replaces level 0 by level · I / (local mean over a window×window box + floor · image mean): what
+  /// varies slowly across the image (a lamp's cone, light falling off with distance, a shadow's edge, a
+  /// light switch, the exposure) leaves the texture relative to its surroundings. Call after build();
+  /// rebuilds the coarser levels.
+  void normalize_illumination(int window, double level, double floor);
   [[nodiscard]] const cv::Mat& level(int l) const { return levels_[static_cast<std::size_t>(l)]; }
   [[nodiscard]] int levels() const { return count_; }
 
