@@ -35,14 +35,17 @@ TEST(LioSd, CameraPinsTheTranslationTheLidarCannotSee) {
   // weighting the IMU carries it farther; the ratio varies between builds,
   // 3-6, as Eigen's vectorised sums depend on the heap alignment.)
   EXPECT_GT(lio.rmse_axis.x(), 2.0 * std::max(lio.rmse_axis.y(), lio.rmse_axis.z()));
-  // The camera cuts that drift: 0.20x with vio.patch_variance_scale 1000 (0.07x at 100).
+  // The camera cuts that drift (0.20x with vio.patch_variance_scale 1000 on raw images).
   EXPECT_LT(sd.rmse_axis.x(), 0.3 * lio.rmse_axis.x());
   EXPECT_LT(sd.rmse_m, 0.05);
   EXPECT_GT(sd.mean_patches, 30.0);
 }
 
+// On raw images: the illumination normalisation (the default) divides the gain out before τ sees it.
 TEST(LioSd, InverseExposureFollowsTheGain) {
-  const RunResult sd = LioSdRun(corridor(true)).run();
+  RunOptions options = corridor(true);
+  options.vio.illumination_window_px = 0;
+  const RunResult sd = LioSdRun(options).run();
   EXPECT_GT(sd.exposure_correlation, 0.99);
   EXPECT_LT(sd.exposure_max_rel_error, 0.05);
 }
