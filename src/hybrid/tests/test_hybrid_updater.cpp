@@ -20,9 +20,10 @@ namespace {
 
 constexpr double kDt = 0.1;
 
-std::unique_ptr<HybridUpdater> make(const testing::PlaneScene& scene, const HybridConfig& config = HybridConfig{}) {
+std::unique_ptr<HybridUpdater> make(const testing::PlaneScene& scene, const HybridConfig& config = HybridConfig{},
+                                    const vio::VioConfig& vio = vio::VioConfig{}) {
   features::FeaturesConfig fc;
-  return make_hybrid_updater("orb_hd", scene.sensors(), vio::VioConfig{}, fc, config);
+  return make_hybrid_updater("orb_hd", scene.sensors(), vio, fc, config);
 }
 
 struct Step {
@@ -119,7 +120,8 @@ TEST(HybridUpdater, CorrectsDriftAlongAnUnobservedAxis) {
   const auto steps = run(*updater, scene, frames, drift);
   for (std::size_t k = 1; k < steps.size(); ++k) {
     EXPECT_EQ(steps[k].outcome, UpdateOutcome::kApplied) << "frame " << k;
-    EXPECT_LT(steps[k].error_m, 0.1 * drift) << "frame " << k << ", prior error " << steps[k].prior_error_m;
+    // < 2 mm on raw images; 2.4 mm at frames 18-19 with the illumination normalisation (the default)
+    EXPECT_LT(steps[k].error_m, 0.15 * drift) << "frame " << k << ", prior error " << steps[k].prior_error_m;
   }
 }
 
@@ -194,9 +196,11 @@ TEST(HybridUpdater, PatchErrorGateDropsPatchesThatDisagreeWithTheirReference) {
   inliers.patch_set = "inliers";  // the gate on the inliers' patches (sparse-direct's are gated by retrieve)
   HybridConfig ungated = inliers;
   ungated.patch_error_gate = false;
+  vio::VioConfig raw;
+  raw.illumination_window_px = 0;  // the normalisation would divide the brighter half out before the gate
   testing::PlaneScene scene_a, scene_b;
-  auto gated = make(scene_a, inliers);
-  auto all = make(scene_b, ungated);
+  auto gated = make(scene_a, inliers, raw);
+  auto all = make(scene_b, ungated, raw);
   const auto a = run(*gated, scene_a, 7, 0.0, false, false, brighten_left);
   const auto b = run(*all, scene_b, 7, 0.0, false, false, brighten_left);
   for (int k = 1; k < 6; ++k) {
