@@ -8,7 +8,8 @@
 
 namespace hylivo::vio {
 
-void ImagePyramid::build(const cv::Mat& gray, int levels, const Vignetting* vignetting) {
+void ImagePyramid::build(const cv::Mat& gray, int levels, const Vignetting* vignetting,
+                         const LocalNormalisation& normalise) {
   if (gray.type() != CV_8UC1) fail(ErrorCode::kBadData, "image pyramid: expected an 8-bit mono image");
   if (levels < 1 || levels > kMaxLevels) {
     fail(ErrorCode::kConfig, "vio.pyramid_levels must be in [1, {}] (got {})", kMaxLevels, levels);
@@ -18,6 +19,7 @@ void ImagePyramid::build(const cv::Mat& gray, int levels, const Vignetting* vign
   } else {
     gray.copyTo(levels_[0]);
   }
+  if (normalise.window >= 3) normalise_level0(normalise);
   for (int l = 1; l < levels; ++l) {
     const auto i = static_cast<std::size_t>(l);
     cv::pyrDown(levels_[i - 1], levels_[i]);
@@ -25,18 +27,20 @@ void ImagePyramid::build(const cv::Mat& gray, int levels, const Vignetting* vign
   count_ = levels;
 }
 
-void ImagePyramid::normalize_illumination(int window, double level, double floor) {
-  if (window < 3 || count_ < 1) return;
-  levels_[0].convertTo(value_, CV_32F);
-  cv::blur(value_, mean_, cv::Size(window, window), cv::Point(-1, -1), cv::BORDER_REFLECT);
+void ImagePyramid::normalise_level0(const LocalNormalisation& n) {
+  cv::Mat& img = levels_[0];
+  cv::boxFilter(img, mean_, CV_32F, cv::Size(n.window, n.window), cv::Point(-1, -1), true, cv::BORDER_REFLECT);
   // The floor scales with the image (and half a grey level keeps a black image finite): the result does
   // not change when the whole image gets brighter or darker.
-  mean_ += static_cast<float>(floor * cv::mean(levels_[0])[0] + 0.5);
-  cv::divide(value_, mean_, value_, level);
-  value_.convertTo(levels_[0], CV_8U);
-  for (int l = 1; l < count_; ++l) {
-    const auto i = static_cast<std::size_t>(l);
-    cv::pyrDown(levels_[i - 1], levels_[i]);
+  const auto offset = static_cast<float>(n.floor * cv::mean(img)[0] + 0.5);
+  const auto level = static_cast<float>(n.level);
+  for (int y = 0; y < img.rows; ++y) {
+    std::uint8_t* p = img.ptr<std::uint8_t>(y);
+    const float* m = mean_.ptr<float>(y);
+    for (int x = 0; x < img.cols; ++x) {
+      const float v = level * static_cast<float>(p[x]) / (m[x] + offset) + 0.5F;  // ≥ 0.5: rounds to nearest
+      p[x] = static_cast<std::uint8_t>(v < 255.F ? v : 255.F);
+    }
   }
 }
 

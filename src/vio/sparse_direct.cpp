@@ -20,6 +20,13 @@ namespace {
 /// floored at 2 % of the image's mean (a black region is not amplified into noise).
 constexpr double kIlluminationLevel = 128.0;
 constexpr double kIlluminationFloor = 0.02;
+/// vio.illumination_window_px is given for a 640-pixel-wide image and scales with the width (the same
+/// field of view at another resolution), kept odd and at least 3 pixels; 0 stays off.
+int scaled_window(int window_px, int width) {
+  if (window_px <= 0) return 0;
+  const int w = static_cast<int>(std::lround(window_px * width / 640.0)) | 1;
+  return std::max(w, 3);
+}
 }  // namespace
 
 namespace {
@@ -88,6 +95,8 @@ SparseDirectUpdater::SparseDirectUpdater(const SensorConfig& sensors, const VioC
   raw_width_ = sensors.camera.width;
   raw_height_ = sensors.camera.height;
   vignetting_ = Vignetting(sensors.camera.vignetting, camera_.width(), camera_.height(), camera_.cx(), camera_.cy());
+  normalise_ = LocalNormalisation{scaled_window(config_.illumination_window_px, camera_.width()), kIlluminationLevel,
+                                  kIlluminationFloor};
 }
 
 void SparseDirectUpdater::update(const ImageFrame& image, const lio::LidarFrameContext& lidar, lio::State& state,
@@ -151,10 +160,7 @@ void SparseDirectUpdater::begin_frame(const ImageFrame& image) {
     cv::resize(*gray, scaled_, cv::Size(camera_.width(), camera_.height()), 0.0, 0.0, cv::INTER_AREA);
     gray = &scaled_;
   }
-  pyramid_.build(*gray, config_.pyramid_levels, &vignetting_);
-  if (config_.illumination_window_px > 0) {
-    pyramid_.normalize_illumination(config_.illumination_window_px, kIlluminationLevel, kIlluminationFloor);
-  }
+  pyramid_.build(*gray, config_.pyramid_levels, &vignetting_, normalise_);
   stamp_ = image.stamp;
   ++frame_;
 }

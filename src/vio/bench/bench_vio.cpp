@@ -112,21 +112,22 @@ void BM_SparseDirectFrame(benchmark::State& bm) {
 }
 BENCHMARK(BM_SparseDirectFrame)->Unit(benchmark::kMillisecond)->Iterations(120);
 
-/// vio.illumination_window_px: the local-mean division of a 640x480 frame (pyramid of 4 levels rebuilt).
+/// vio.illumination_window_px: the 4-level pyramid of a 640x480 frame with the local-mean division (Arg:
+/// the window; 0 = raw, the difference is the normalisation's cost).
 void BM_NormalizeIllumination(benchmark::State& bm) {
   cv::Mat gray(480, 640, CV_8UC1);
   cv::randu(gray, 0, 255);
   hylivo::vio::ImagePyramid pyramid;
+  const hylivo::vio::LocalNormalisation normalise{static_cast<int>(bm.range(0)), 128.0, 0.02};
   std::vector<double> cpu_ms;
   for (auto _ : bm) {
-    pyramid.build(gray, 4);
     const double cpu0 = thread_cpu_ms();
-    pyramid.normalize_illumination(static_cast<int>(bm.range(0)), 128.0, 0.02);
+    pyramid.build(gray, 4, nullptr, normalise);
     cpu_ms.push_back(thread_cpu_ms() - cpu0);
   }
   bm.counters["median_cpu_ms"] = median(cpu_ms);
 }
-BENCHMARK(BM_NormalizeIllumination)->Arg(61)->Unit(benchmark::kMillisecond)->Iterations(200);
+BENCHMARK(BM_NormalizeIllumination)->Arg(0)->Arg(35)->Unit(benchmark::kMillisecond)->Iterations(200);
 
 }  // namespace
 

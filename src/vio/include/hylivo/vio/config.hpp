@@ -20,7 +20,7 @@ struct VioConfig {
   /// that varies slowly across the image or in time (a lamp carried with the camera, a shadow's soft edge,
   /// light falling off with distance, a light switch, the exposure) leaves the texture relative to its
   /// surroundings, and the inverse exposure has little left to follow. 0: off (FAST-LIVO2: raw images).
-  int illumination_window_px = 61;
+  int illumination_window_px = 35;
   double occlusion_depth_jump_m = 0.5;
   double visual_voxel_size_m = 0.5;
   int max_observations = 30;          ///< per map point
@@ -73,8 +73,9 @@ void fields(V& v, VioConfig& c) {
     "with illumination_window_px, 1000 was needed on raw images (src/vio/README.md)");
   v("outlier_threshold", c.outlier_threshold, "patch error rejection threshold (per pixel x 64)");
   v("illumination_window_px", c.illumination_window_px,
-    "> 0: divide every image by its local mean over this window (px) before the pyramid (a lamp on the camera, "
-    "soft shadows, light switches: brightness-invariant patches); 0: raw images (FAST-LIVO2)");
+    "> 0: divide every image by its local mean over this window before the pyramid (a lamp on the camera, "
+    "soft shadows, light switches: brightness-invariant patches); pixels of a 640-wide image, scaled with the "
+    "width; 35 measured best of 31-121 (src/vio/README.md); 0: raw images (FAST-LIVO2)");
   v("occlusion_depth_jump_m", c.occlusion_depth_jump_m, "depth jump that marks an occlusion (m)");
   v("visual_voxel_size_m", c.visual_voxel_size_m, "voxel edge of the visual map (m)");
   v("max_observations", c.max_observations, "observations kept per map point");

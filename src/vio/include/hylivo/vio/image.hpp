@@ -41,22 +41,31 @@ class Vignetting {
   std::vector<std::uint16_t> gain_;  ///< 1/V in Q12 fixed point (exact enough: 1/4096)
 };
 
+/// Local illumination normalisation of level 0 (`vio.illumination_window_px`): every pixel becomes
+/// level · I / (mean of I over a window×window box + floor · mean of the image + 0.5). What varies slowly
+/// across the image (a lamp's cone, light falling off with distance, a shadow's edge, a light switch, the
+/// exposure) is divided out; the texture relative to its surroundings stays. window 0: off.
+struct LocalNormalisation {
+  int window = 0;        ///< box edge (pixels); 0 = off, else ≥ 3
+  double level = 128.0;  ///< output grey level of a pixel as bright as its surroundings
+  double floor = 0.02;   ///< fraction of the image mean added to the local mean (a dark corner stays finite)
+};
+
 class ImagePyramid {
  public:
-  /// Builds the levels from an 8-bit mono image (copied into reused buffers;
-  /// with an enabled `vignetting`, divided by it on the way into level 0).
-  void build(const cv::Mat& gray, int levels, const Vignetting* vignetting = nullptr);
-  /// Replaces level 0 by level · I / (local mean over a window×window box + floor · image mean): what
-  /// varies slowly across the image (a lamp's cone, light falling off with distance, a shadow's edge, a
-  /// light switch, the exposure) leaves the texture relative to its surroundings. Call after build();
-  /// rebuilds the coarser levels.
-  void normalize_illumination(int window, double level, double floor);
+  /// Builds the levels from an 8-bit mono image (copied into reused buffers; with an enabled
+  /// `vignetting`, divided by it on the way into level 0, then normalised by `normalise`), the coarser
+  /// levels by cv::pyrDown of the result.
+  void build(const cv::Mat& gray, int levels, const Vignetting* vignetting = nullptr,
+             const LocalNormalisation& normalise = {});
   [[nodiscard]] const cv::Mat& level(int l) const { return levels_[static_cast<std::size_t>(l)]; }
   [[nodiscard]] int levels() const { return count_; }
 
  private:
+  void normalise_level0(const LocalNormalisation& n);
+
   std::array<cv::Mat, kMaxLevels> levels_;
-  cv::Mat value_, mean_;  ///< normalize_illumination() scratch
+  cv::Mat mean_;  ///< normalise_level0() scratch: the box mean (float)
   int count_ = 0;
 };
 

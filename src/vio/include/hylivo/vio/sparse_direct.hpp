@@ -132,6 +132,7 @@ class SparseDirectUpdater : public lio::VisualUpdater {
   ImagePyramid pyramid_;
   cv::Mat gray_, scaled_;
   Vignetting vignetting_;
+  LocalNormalisation normalise_;  ///< vio.illumination_window_px scaled to the image width
   TimeNs stamp_ = 0;
   std::int64_t frame_ = 0;
 
