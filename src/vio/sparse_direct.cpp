@@ -15,11 +15,6 @@
 namespace hylivo::vio {
 
 namespace {
-/// The illumination normalisation's output: a surface as bright as its surroundings reads 128 grey levels
-/// (the contrast of a well exposed raw image; 2x its surroundings saturates), and the local mean is
-/// floored at 2 % of the image's mean (a black region is not amplified into noise).
-constexpr double kIlluminationLevel = 128.0;
-constexpr double kIlluminationFloor = 0.02;
 /// vio.illumination_window_px is given for a 640-pixel-wide image and scales with the width (the same
 /// field of view at another resolution), kept odd and at least 3 pixels; 0 stays off.
 int scaled_window(int window_px, int width) {
@@ -27,9 +22,6 @@ int scaled_window(int window_px, int width) {
   const int w = static_cast<int>(std::lround(window_px * width / 640.0)) | 1;
   return std::max(w, 3);
 }
-}  // namespace
-
-namespace {
 
 CameraExtrinsics camera_from_imu(const SensorConfig& s) {
   const Eigen::Matrix4d T_cam_imu = s.camera.T_cam_lidar * s.lidar.T_imu_lidar.inverse();
@@ -95,8 +87,7 @@ SparseDirectUpdater::SparseDirectUpdater(const SensorConfig& sensors, const VioC
   raw_width_ = sensors.camera.width;
   raw_height_ = sensors.camera.height;
   vignetting_ = Vignetting(sensors.camera.vignetting, camera_.width(), camera_.height(), camera_.cx(), camera_.cy());
-  normalise_ = LocalNormalisation{scaled_window(config_.illumination_window_px, camera_.width()), kIlluminationLevel,
-                                  kIlluminationFloor};
+  normalise_.window = scaled_window(config_.illumination_window_px, camera_.width());
 }
 
 void SparseDirectUpdater::update(const ImageFrame& image, const lio::LidarFrameContext& lidar, lio::State& state,

@@ -118,7 +118,8 @@ void BM_NormalizeIllumination(benchmark::State& bm) {
   cv::Mat gray(480, 640, CV_8UC1);
   cv::randu(gray, 0, 255);
   hylivo::vio::ImagePyramid pyramid;
-  const hylivo::vio::LocalNormalisation normalise{static_cast<int>(bm.range(0)), 128.0, 0.02};
+  hylivo::vio::LocalNormalisation normalise;  // the update's level and floor
+  normalise.window = static_cast<int>(bm.range(0));
   std::vector<double> cpu_ms;
   for (auto _ : bm) {
     const double cpu0 = thread_cpu_ms();

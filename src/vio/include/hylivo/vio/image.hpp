@@ -47,8 +47,10 @@ class Vignetting {
 /// exposure) is divided out; the texture relative to its surroundings stays. window 0: off.
 struct LocalNormalisation {
   int window = 0;        ///< box edge (pixels); 0 = off, else ≥ 3
-  double level = 128.0;  ///< output grey level of a pixel as bright as its surroundings
-  double floor = 0.02;   ///< fraction of the image mean added to the local mean (a dark corner stays finite)
+  double level = 128.0;  ///< grey level of a pixel as bright as its surroundings (a well exposed raw image's
+                         ///< contrast; 2x its surroundings saturates)
+  double floor = 0.02;   ///< fraction of the image mean added to the local mean (a black region is not
+                         ///< amplified into noise)
 };
 
 class ImagePyramid {
