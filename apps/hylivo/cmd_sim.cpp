@@ -49,11 +49,13 @@ void run_sim(SimArgs a) {
              "min LiDAR position eigenvalue ratio {:.2e}\n",
              s.wall_s, s.camera_s, s.lidar_s, s.rays * 1e-6, s.rays * 1e-6 / std::max(s.wall_s, 1e-9),
              s.min_position_ratio);
+  fmt::print("  motion blur: {} of {} images over {:.0f} px, longest streak {:.1f} px (exposure.csv: blur_px)\n",
+             s.blurred_images, s.image_messages, sim::SimulationSummary::kBlurredPx, s.max_blur_px);
 }
 
 void setup_sim(CLI::App& sub) {
   auto args = std::make_shared<SimArgs>();
-  sub.add_option("--scenario", args->options.scenario, "steady, quad, cave, valley, corridor, hall or tunnel")
+  sub.add_option("--scenario", args->options.scenario, "steady, quad, cave, valley, corridor, corridor_shake, hall or tunnel")
       ->capture_default_str();
   sub.add_option("--seed", args->options.seed, "random seed (textures, noise)")->capture_default_str();
   sub.add_option("--duration", args->options.duration_s, "sequence length in seconds (default 60)");

@@ -39,6 +39,25 @@ int CameraSimulator::subexposure_count(double t_mid, double exposure_s, const Tr
   return std::clamp(n, 1, std::max(config_.max_subexposures, 1));
 }
 
+double CameraSimulator::blur_extent_px(double t_mid, double exposure_s, const Trajectory& trajectory) const {
+  const Eigen::Isometry3d T0 = trajectory.pose(t_mid - 0.5 * exposure_s) * T_imu_cam_;
+  const Eigen::Isometry3d T1 = trajectory.pose(t_mid + 0.5 * exposure_s) * T_imu_cam_;
+  const Eigen::Isometry3d T10 = T1.inverse() * T0;  // start camera frame -> end camera frame
+  const double depth = std::max(last_depth_m_, 0.5);
+  const double w = config_.width - 1.0, h = config_.height - 1.0;
+  double longest = 0.0;
+  for (const auto& [u, v] : {std::pair{config_.cx, config_.cy}, std::pair{0.0, 0.0}, std::pair{w, 0.0},
+                             std::pair{0.0, h}, std::pair{w, h}}) {
+    const Eigen::Vector3d p0((u - config_.cx) / config_.fx * depth, (v - config_.cy) / config_.fy * depth, depth);
+    const Eigen::Vector3d p1 = T10 * p0;
+    if (p1.z() < 0.05) return std::hypot(w, h);  // the point passed behind the camera: everything smears
+    const double du = config_.fx * p1.x() / p1.z() + config_.cx - u;
+    const double dv = config_.fy * p1.y() / p1.z() + config_.cy - v;
+    longest = std::max(longest, std::hypot(du, dv));
+  }
+  return longest;
+}
+
 void CameraSimulator::accumulate(double t, const Eigen::Isometry3d& T_world_cam, bool first) {
   const LightState ls = light_.at(t, T_world_cam);
   const Eigen::Matrix3f R = T_world_cam.linear().cast<float>();
@@ -124,6 +143,7 @@ RenderedImage CameraSimulator::render(int frame, double t_mid, const ExposureSta
                                       const Trajectory& trajectory) {
   RenderedImage out;
   out.subexposures = subexposure_count(t_mid, exposure.exposure_s, trajectory);
+  out.blur_px = blur_extent_px(t_mid, exposure.exposure_s, trajectory);
   std::fill(radiance_.begin(), radiance_.end(), 0.F);
   for (int j = 0; j < out.subexposures; ++j) {
     const double t = t_mid + ((j + 0.5) / out.subexposures - 0.5) * exposure.exposure_s;

@@ -5,6 +5,7 @@
 #include <fmt/ranges.h>
 
 #include <hylivo/common/error.hpp>
+#include <hylivo/sim/rng.hpp>
 #include <hylivo/sim/scenario.hpp>
 
 namespace hylivo::sim {
@@ -21,8 +22,52 @@ Eigen::Matrix4d make_T(const Eigen::Matrix3d& R, const Eigen::Vector3d& t) {
 
 }  // namespace
 
+namespace detail {
+
+void add_aggressive_bursts(Scenario& s) {
+  const MotionConfig& m = s.config.motion;
+  if (!(m.peak_rate_rad_s > 0.0) || !(m.burst_s > 0.2) || !(m.calm_s >= 0.0)) {
+    fail(ErrorCode::kConfig, "sim: motion.aggressive needs peak_rate_rad_s > 0, burst_s > 0.2 and calm_s >= 0");
+  }
+  // Each jerk is a pair of smooth steps on one Euler angle (there and back, 0.1-0.3 s apart), so the
+  // attitude returns; jerks follow each other every 0.1-0.2 s inside a burst (2.5-5 Hz of shaking).
+  Rng rng(hash_key(s.config.seed, static_cast<std::uint64_t>(NoiseStream::kMotion)));
+  std::vector<Pulse> bursts;
+  const double t_end = s.config.duration_s - 0.5;
+  double t = m.rest_s + m.ramp_s + rng.uniform(0.3, 1.0) * m.calm_s;
+  while (t < t_end) {
+    const double burst_end = std::min(t + m.burst_s * rng.uniform(0.6, 1.4), t_end);
+    for (; t < burst_end; t += rng.uniform(0.1, 0.2)) {
+      const double u = rng.uniform();
+      const int axis = u < 0.45 ? 0 : (u < 0.8 ? 1 : 2);  // yaw, pitch, roll
+      const double amp = (rng.uniform() < 0.5 ? -1.0 : 1.0) * rng.uniform(0.4, 1.0);
+      const double sigma = rng.uniform(0.035, 0.06);
+      bursts.push_back({axis, amp, t, sigma});
+      bursts.push_back({axis, -amp, t + rng.uniform(0.1, 0.3), sigma});
+    }
+    t = burst_end + m.calm_s * rng.uniform(0.6, 1.4);
+  }
+  // Scale the amplitudes so that the bursts' own angular rate peaks at aggressive x peak_rate_rad_s.
+  double peak = 0.0;
+  for (double tt = m.rest_s; tt < s.config.duration_s; tt += 0.002) {
+    Eigen::Vector3d rate = Eigen::Vector3d::Zero();
+    for (const Pulse& p : bursts) {
+      const double z = (tt - p.center_s) / p.sigma_s;
+      if (std::abs(z) < 6.0) rate[p.axis] += p.amp * std::exp(-0.5 * z * z) / (std::sqrt(2.0 * M_PI) * p.sigma_s);
+    }
+    peak = std::max(peak, rate.norm());
+  }
+  const double scale = peak > 0.0 ? m.aggressive * m.peak_rate_rad_s / peak : 0.0;
+  for (Pulse& p : bursts) {
+    p.amp *= scale;
+    s.trajectory.pulses.push_back(p);
+  }
+}
+
+}  // namespace detail
+
 std::vector<std::string> scenario_names() {
-  return {"steady", "quad", "cave", "valley", "corridor", "hall", "tunnel"};
+  return {"steady", "quad", "cave", "valley", "corridor", "corridor_shake", "hall", "tunnel"};
 }
 
 Eigen::Matrix4d default_T_imu_lidar(bool looking_down) {
@@ -51,6 +96,8 @@ SimConfig scenario_defaults(const std::string& name) {
     c = detail::valley_defaults();
   } else if (name == "corridor") {
     c = detail::corridor_defaults();
+  } else if (name == "corridor_shake") {
+    c = detail::corridor_shake_defaults();
   } else if (name == "hall") {
     c = detail::hall_defaults();
   } else if (name == "tunnel") {
@@ -92,7 +139,7 @@ Scenario build_scenario(const SimConfig& config) {
     detail::build_cave(s);
   } else if (config.scenario == "valley") {
     detail::build_valley(s);
-  } else if (config.scenario == "corridor") {
+  } else if (config.scenario == "corridor" || config.scenario == "corridor_shake") {
     detail::build_corridor(s);
   } else if (config.scenario == "hall") {
     detail::build_hall(s);
@@ -102,6 +149,7 @@ Scenario build_scenario(const SimConfig& config) {
     fail(ErrorCode::kUsage, "sim: unknown scenario '{}' (choose one of: {})", config.scenario,
          fmt::join(scenario_names(), ", "));
   }
+  if (config.motion.aggressive > 0.0) detail::add_aggressive_bursts(s);
   return s;
 }
 

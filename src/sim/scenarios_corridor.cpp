@@ -107,6 +107,18 @@ SimConfig corridor_defaults() {
   return c;
 }
 
+SimConfig corridor_shake_defaults() {
+  SimConfig c = corridor_defaults();
+  c.corridor.lamps_off_s.clear();  // steady light: only the motion is hard
+  c.corridor.lamps_dark_s.clear();
+  c.illumination.low_light = 0.0;
+  c.motion.aggressive = 1.0;       // bursts up to 3 rad/s
+  c.camera.exposure_s = 0.010;     // 3 rad/s x 400 px x 10 ms: streaks up to 12 px
+  c.camera.max_subexposures = 24;
+  c.camera.blur_step_px = 0.75;
+  return c;
+}
+
 void build_corridor(Scenario& s) {
   SimConfig& c = s.config;
   const CorridorConfig& k = c.corridor;
@@ -169,8 +181,12 @@ void build_corridor(Scenario& s) {
   t.shake_angles[2] = {{0.012 * sh, 2 * M_PI * 0.9, 2.0}};
   s.hints.voxel_size_m = 0.5;
   s.hints.max_range_m = 100.0;
-  s.description = "straight corridor of six exact planes (LiDAR-degenerate along its axis, end walls beyond the "
-                  "LiDAR's reach), textured in 20 m segments; headlamp, ceiling lamps switching off and on, low light";
+  s.description = c.scenario == "corridor_shake"
+                      ? "the corridor in steady light, carried with aggressive handheld shaking in bursts (up to "
+                        "3 rad/s) and a 10 ms exposure: motion blur"
+                      : "straight corridor of six exact planes (LiDAR-degenerate along its axis, end walls beyond "
+                        "the LiDAR's reach), textured in 20 m segments; headlamp, ceiling lamps switching off and "
+                        "on, low light";
 }
 
 }  // namespace hylivo::sim::detail

@@ -86,7 +86,7 @@ class SequenceWriter {
         exposure_csv_(open_out(dir / "exposure.csv")) {
     degeneracy_ << "stamp_ns,points,pos_eig_min,pos_eig_mid,pos_eig_max,rot_eig_min,rot_eig_mid,rot_eig_max,"
                    "pos_ratio,weak_x,weak_y,weak_z\n";
-    exposure_csv_ << "stamp_ns,exposure_s,gain,mean_signal,saturated,subexposures,light\n";
+    exposure_csv_ << "stamp_ns,exposure_s,gain,mean_signal,saturated,subexposures,light,blur_px\n";
     exposure_.exposure_s = cfg_.camera.exposure_s;
     exposure_.gain = cfg_.camera.gain;
   }
@@ -161,9 +161,11 @@ class SequenceWriter {
     } else {
       bag_.write_image(cfg_.topics.camera, stamp, img.image, "camera");
     }
-    exposure_csv_ << fmt::format("{},{:.9f},{:.6f},{:.6f},{:.6f},{},{:.6f}\n", stamp, exposure_.exposure_s,
+    exposure_csv_ << fmt::format("{},{:.9f},{:.6f},{:.6f},{:.6f},{},{:.6f},{:.2f}\n", stamp, exposure_.exposure_s,
                                  exposure_.gain, img.mean_signal, img.saturated, img.subexposures,
-                                 world_.illumination().uniform_factor(t_mid));
+                                 world_.illumination().uniform_factor(t_mid), img.blur_px);
+    sum.max_blur_px = std::max(sum.max_blur_px, img.blur_px);
+    if (img.blur_px > SimulationSummary::kBlurredPx) ++sum.blurred_images;
     exposure_ = cam.next_exposure(exposure_, img);
     ++sum.image_messages;
     sum.camera_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -105,11 +105,12 @@ TEST(Plan, ShippedPlansAreValid) {
   EXPECT_EQ(expand(robust).size(), 13U);
   EXPECT_EQ(expand(robust)[1].spec.set.back(), "illumination.switches=0.25");
   const Plan seeds = load_plan(dir / "seeds.yaml");
-  ASSERT_EQ(expand(seeds).size(), 30U);
+  ASSERT_EQ(expand(seeds).size(), 35U);
   EXPECT_EQ(expand(seeds)[0].spec.name, "steady_s1");
   EXPECT_EQ(expand(seeds)[11].spec.name, "valley_s2");
   EXPECT_EQ(expand(seeds)[15].spec.name, "corridor_s1");
-  EXPECT_EQ(expand(seeds)[29].spec.name, "tunnel_s5");
+  EXPECT_EQ(expand(seeds)[20].spec.name, "corridor_shake_s1");
+  EXPECT_EQ(expand(seeds)[34].spec.name, "tunnel_s5");
 }
 
 }  // namespace

@@ -5,10 +5,13 @@
 #include <cstdio>
 
 #include <gtest/gtest.h>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include <hylivo/common/error.hpp>
 #include <hylivo/common/so3.hpp>
 #include <hylivo/sim/camera_model.hpp>
+#include <hylivo/sim/camera_sim.hpp>
 #include <hylivo/sim/degeneracy.hpp>
 #include <hylivo/sim/imu_sim.hpp>
 #include <hylivo/sim/simulator.hpp>
@@ -156,6 +159,79 @@ TEST(Illumination, CorridorLampsSwitchWithinTheirRamp) {
   EXPECT_NEAR(lamp_sum(10.6) / on, 1.0, 1e-9);  // back on after 2.5 s
   EXPECT_EQ(lamp_sum(20.0), 0.0);               // low light: lamps off
   EXPECT_EQ(c.camera.gain_steps.size(), 4U);    // gain 16 during the low light
+}
+
+// motion.aggressive: the bursts reach the configured angular rate, and only in bursts.
+TEST(Trajectory, AggressiveBurstsPeakAtTheConfiguredRate) {
+  const World shaken(lidar_only("corridor_shake", 40.0));
+  ASSERT_EQ(shaken.config().motion.aggressive, 1.0);
+  ScenarioOptions calm_options;
+  calm_options.scenario = "corridor_shake";
+  calm_options.duration_s = 40.0;
+  calm_options.overrides = {"camera.enabled=false", "motion.aggressive=0"};
+  const World calm(resolve_config(calm_options));
+  const auto rates = [](const World& w) {
+    double peak = 0.0;
+    int fast = 0, n = 0;
+    for (double t = 4.0; t < 40.0; t += 0.001, ++n) {
+      const double r = w.trajectory().state(t).omega_body.norm();
+      peak = std::max(peak, r);
+      fast += r > 1.0 ? 1 : 0;
+    }
+    return std::pair{peak, static_cast<double>(fast) / n};
+  };
+  const auto [peak, fast] = rates(shaken);
+  const auto [calm_peak, calm_fast] = rates(calm);
+  std::printf("corridor_shake: peak %.2f rad/s, %.0f %% of the time over 1 rad/s; without bursts %.2f rad/s\n", peak,
+              100.0 * fast, calm_peak);
+  EXPECT_GT(peak, 2.7);
+  EXPECT_LT(peak, 3.6);  // 3 rad/s from the bursts, plus the walk's own turning
+  EXPECT_GT(fast, 0.1);
+  EXPECT_LT(fast, 0.5);  // bursts, not a constant shake
+  EXPECT_LT(calm_peak, 1.0);
+  EXPECT_EQ(calm_fast, 0.0);
+}
+
+// Motion blur is rendered over the exposure along the trajectory: at a burst's peak the image is the
+// average of sharp images along the exposure, not the sharp image of its mid-time.
+TEST(CameraSim, MotionBlurIsIntegratedAlongTheTrajectory) {
+  ScenarioOptions o;
+  o.scenario = "corridor_shake";
+  o.duration_s = 40.0;
+  World blurred(resolve_config(o));
+  o.overrides = {"camera.max_subexposures=1"};
+  World sharp(resolve_config(o));
+  double t_peak = 0.0, peak = 0.0;
+  for (double t = 4.0; t < 40.0; t += 0.001) {
+    const double r = blurred.trajectory().state(t).omega_body.norm();
+    if (r > peak) peak = r, t_peak = t;
+  }
+  const double e = blurred.config().camera.exposure_s;
+  const RenderedImage b = blurred.camera().render(0, t_peak, {e, 1.0}, blurred.trajectory());
+  // Sharp images (one sub-exposure, same frame: same pixel noise) at five instants of the exposure.
+  cv::Mat mean = cv::Mat::zeros(b.image.size(), CV_32F), mid;
+  for (int k = 0; k < 5; ++k) {
+    const double t = t_peak + ((k + 0.5) / 5.0 - 0.5) * e;
+    const RenderedImage s = sharp.camera().render(0, t, {e, 1.0}, sharp.trajectory());
+    ASSERT_EQ(s.subexposures, 1);
+    cv::Mat f;
+    s.image.convertTo(f, CV_32F);
+    mean += f / 5.0;
+    if (k == 2) mid = f;
+  }
+  cv::Mat blurred_f;
+  b.image.convertTo(blurred_f, CV_32F);
+  const double to_mean = cv::mean(cv::abs(blurred_f - mean))[0];
+  const double to_mid = cv::mean(cv::abs(blurred_f - mid))[0];
+  const RenderedImage still = blurred.camera().render(1, 1.0, {e, 1.0}, blurred.trajectory());  // at rest
+  std::printf("blur at %.2f s (%.2f rad/s): %d sub-exposures, streak %.1f px; |blurred - mean of 5 sharp| %.2f DN, "
+              "|blurred - sharp mid-exposure| %.2f DN\n",
+              t_peak, peak, b.subexposures, b.blur_px, to_mean, to_mid);
+  EXPECT_GT(b.subexposures, 8);
+  EXPECT_GT(b.blur_px, 9.0);
+  EXPECT_LT(to_mean, 0.6 * to_mid);
+  EXPECT_LT(still.blur_px, 0.1);
+  EXPECT_EQ(still.subexposures, 1);
 }
 
 TEST(Degeneracy, SteadyHallIsWellConstrained) {

@@ -29,6 +29,7 @@ struct RenderedImage {
   double mean_signal = 0.0;   ///< mean linear signal before the response curve (0..1)
   double saturated = 0.0;     ///< fraction of saturated pixels
   int subexposures = 1;
+  double blur_px = 0.0;       ///< longest blur streak: image motion over the exposure (centre, corners; median depth)
   double median_depth_m = 0.0;
 };
 
@@ -49,6 +50,8 @@ class CameraSimulator {
   void accumulate(double t, const Eigen::Isometry3d& T_world_cam, bool first);
   void expose(int frame, const ExposureState& exposure, int n_sub, RenderedImage& out);
   [[nodiscard]] int subexposure_count(double t_mid, double exposure_s, const Trajectory& trajectory) const;
+  /// Pixel motion of the image centre and corners (at the last median depth) from the exposure's start to its end.
+  [[nodiscard]] double blur_extent_px(double t_mid, double exposure_s, const Trajectory& trajectory) const;
 
   CameraSimConfig config_;
   const RayCaster& caster_;

@@ -52,6 +52,6 @@ class Rng {
 };
 
 /// Stream identifiers, so different sensors never share noise.
-enum class NoiseStream : std::uint64_t { kImu = 1, kLidar = 2, kCamera = 3, kWorld = 4, kTexture = 5 };
+enum class NoiseStream : std::uint64_t { kImu = 1, kLidar = 2, kCamera = 3, kWorld = 4, kTexture = 5, kMotion = 6 };
 
 }  // namespace hylivo::sim

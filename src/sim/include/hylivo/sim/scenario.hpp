@@ -9,6 +9,8 @@
 //   corridor straight corridor of six exact planes (no point-to-plane information
 //           along its axis), rich texture, headlamp, ceiling lamps switching off/on
 //           (×6.5 between two frames), low light
+//   corridor_shake the same corridor in steady light, carried with aggressive handheld
+//           shaking in bursts (up to 3 rad/s) and a 10 ms exposure: motion blur up to ≈ 12 px
 //   hall    small hall, handheld loop; biased IMU, rear sector blocked (LIO onset)
 //   tunnel  straight smooth tunnel with 3 cabinets (LIO weak along the axis)
 // Coordinates of a scenario ("scene frame") are arbitrary; the simulator writes
@@ -66,6 +68,7 @@ SimConfig quad_defaults();
 SimConfig cave_defaults();
 SimConfig valley_defaults();
 SimConfig corridor_defaults();
+SimConfig corridor_shake_defaults();
 void build_steady(Scenario& s);
 void build_quad(Scenario& s);
 void build_cave(Scenario& s);
@@ -76,6 +79,8 @@ SimConfig hall_defaults();    // scenarios_lio.cpp
 SimConfig tunnel_defaults();
 void build_hall(Scenario& s);
 void build_tunnel(Scenario& s);
+/// `motion.aggressive`: bursts of fast handheld shaking added to any scenario's trajectory (seeded).
+void add_aggressive_bursts(Scenario& s);
 }  // namespace detail
 
 }  // namespace hylivo::sim

@@ -30,6 +30,10 @@ struct MotionConfig {
   double speed_mps = 1.2;      ///< path speed
   double shake = 1.0;          ///< scale of the handheld shaking (0: none)
   double turns = 1.0;          ///< scale of the abrupt rotations (0: none)
+  double aggressive = 0.0;     ///< severity of aggressive handheld bursts (0 none; 1: peak_rate_rad_s)
+  double peak_rate_rad_s = 3.0;  ///< the bursts' largest angular rate at severity 1
+  double burst_s = 2.5;        ///< mean length of one burst of shaking
+  double calm_s = 2.5;         ///< mean calm time between bursts
 };
 template <class V>
 void fields(V& v, MotionConfig& c) {
@@ -38,6 +42,10 @@ void fields(V& v, MotionConfig& c) {
   v("speed_mps", c.speed_mps, "path speed (m/s)");
   v("shake", c.shake, "severity of handheld shaking (0 none, 1 scenario default)");
   v("turns", c.turns, "severity of abrupt rotations (0 none, 1 scenario default)");
+  v("aggressive", c.aggressive, "severity of aggressive handheld shaking in bursts (0 none; 1: up to peak_rate_rad_s)");
+  v("peak_rate_rad_s", c.peak_rate_rad_s, "largest angular rate of the bursts at severity 1 (rad/s)");
+  v("burst_s", c.burst_s, "mean length of a burst of aggressive shaking (s)");
+  v("calm_s", c.calm_s, "mean calm time between bursts (s)");
 }
 
 struct ImuSimConfig {
@@ -266,7 +274,7 @@ struct SimConfig {
 };
 template <class V>
 void fields(V& v, SimConfig& c) {
-  v("scenario", c.scenario, "steady, quad, cave, valley, corridor, hall or tunnel");
+  v("scenario", c.scenario, "steady, quad, cave, valley, corridor, corridor_shake, hall or tunnel");
   v("seed", c.seed, "random seed (textures, noise)");
   v("duration_s", c.duration_s, "sequence length (s)");
   v("compression", c.compression, "bag compression: none, lz4 or bz2");

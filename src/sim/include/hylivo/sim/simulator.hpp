@@ -39,6 +39,9 @@ struct SimulationSummary {
   double wall_s = 0.0;
   double camera_s = 0.0, lidar_s = 0.0;  ///< wall time spent rendering / scanning
   double min_position_ratio = 1.0;       ///< smallest eigenvalue ratio of the LiDAR position information
+  static constexpr double kBlurredPx = 4.0;
+  std::size_t blurred_images = 0;        ///< images whose blur streak (RenderedImage::blur_px) exceeds kBlurredPx
+  double max_blur_px = 0.0;
 };
 
 /// Scenario defaults + duration + seed + overrides (throws kUsage / kConfig).
