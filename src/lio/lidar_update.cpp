@@ -7,6 +7,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include <hylivo/common/hash.hpp>
 #include <hylivo/lio/manifold.hpp>
 
 namespace hylivo::lio {
@@ -59,13 +60,14 @@ void LidarMeasurement::evaluate_point(const State& x, const VoxelMap& map, doubl
   cov_gate.diagonal().array() += gate_floor_var_;
   PlaneMatch m;
   if (!map.match(pw, cov_gate, sigma_num, m, cache_[i])) return;
-  const PlaneResidual pr = plane_residual(*m.plane, pw, cov_meas);
-  if (!(pr.variance > 0.0)) return;
+  // plane_residual(*m.plane, pw, cov_meas) without recomputing the plane's part.
+  const double variance = m.plane_variance + m.plane->normal.dot(cov_meas * m.plane->normal);
+  if (!(variance > 0.0)) return;
   const PointResidual res = point_to_plane(x, pb, *m.plane);
   out.plane = m.plane;
   out.r = res.r;
   out.H = res.H;
-  out.variance = pr.variance;
+  out.variance = variance;
   matched_[i] = 1;
   normals_[i] = m.plane->normal;
 }
@@ -74,7 +76,7 @@ void LidarMeasurement::count_plane_points() {
   const std::size_t mask = table_.size() - 1;
   for (Slot& s : table_) s = Slot{};
   auto slot = [&](const Plane* p) -> Slot& {
-    std::size_t h = (reinterpret_cast<std::uintptr_t>(p) >> 4) * 0x9E3779B97F4A7C15ULL >> 20 & mask;
+    std::size_t h = static_cast<std::size_t>(mix_bits(reinterpret_cast<std::uintptr_t>(p))) & mask;
     while (table_[h].plane != nullptr && table_[h].plane != p) h = (h + 1) & mask;
     return table_[h];
   };

@@ -71,8 +71,7 @@ PlaneResidual plane_residual(const Plane& plane, const Eigen::Vector3d& p, const
   PlaneResidual r;
   const Eigen::Vector3d d = p - plane.center;
   r.distance = plane.normal.dot(d);
-  r.variance = d.dot(plane.cov_nn * d) - 2.0 * d.dot(plane.cov_nq_n) + plane.n_cov_qq_n +
-               plane.normal.dot(cov_p * plane.normal);
+  r.variance = plane_variance_at(plane, d) + plane.normal.dot(cov_p * plane.normal);
   return r;
 }
 

@@ -91,20 +91,25 @@ void insert_into(Node& n, const PointWithCov& pc, const VoxelMapOptions& o) {
 void match_in(const Node& n, const Eigen::Vector3d& p, const Eigen::Matrix3d& cov, double sigma_num,
               PlaneMatch& best, double& best_prob) {
   if (n.split) {
+    // Request every child before descending: their loads overlap instead of missing one after another.
+    for (const auto& c : n.children) {
+      if (c) {
+        __builtin_prefetch(&c->split);
+        __builtin_prefetch(&c->plane.radius);
+      }
+    }
     for (const auto& c : n.children) {
       if (c) match_in(*c, p, cov, sigma_num, best, best_prob);
     }
     return;
   }
   if (!n.plane.valid) return;
-  const PlaneResidual r = plane_residual(n.plane, p, cov);
-  const double in_plane2 = (p - n.plane.center).squaredNorm() - r.distance * r.distance;
-  if (in_plane2 > 9.0 * n.plane.radius * n.plane.radius) return;
-  if (std::abs(r.distance) > sigma_num * std::sqrt(r.variance)) return;
-  const double prob = std::exp(-0.5 * r.distance * r.distance / r.variance) / std::sqrt(r.variance);
+  PlaneMatch m;
+  if (!VoxelMap::within_gate(n.plane, p, cov, sigma_num, m)) return;
+  const double prob = std::exp(-0.5 * m.distance * m.distance / m.variance) / std::sqrt(m.variance);
   if (prob > best_prob) {
     best_prob = prob;
-    best = {&n.plane, r.distance, r.variance};
+    best = m;
   }
 }
 
@@ -229,6 +234,21 @@ void VoxelMap::insert(const std::vector<PointWithCov>& points) {
       }
     }
   });
+}
+
+bool VoxelMap::within_gate(const Plane& plane, const Eigen::Vector3d& p, const Eigen::Matrix3d& cov, double sigma_num,
+                           PlaneMatch& out) {
+  // The distance and the in-plane check first: most leaves of a root fail there, before the variance's
+  // quadratic forms.
+  const Eigen::Vector3d d = p - plane.center;
+  const double distance = plane.normal.dot(d);
+  const double in_plane2 = d.squaredNorm() - distance * distance;
+  if (in_plane2 > 9.0 * plane.radius * plane.radius) return false;
+  const double plane_variance = plane_variance_at(plane, d);
+  const double variance = plane_variance + plane.normal.dot(cov * plane.normal);
+  if (std::abs(distance) > sigma_num * std::sqrt(variance)) return false;
+  out = {&plane, distance, variance, plane_variance};
+  return true;
 }
 
 const VoxelMap::Node* VoxelMap::root(const VoxelKey& key) const {

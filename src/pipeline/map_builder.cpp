@@ -9,6 +9,7 @@
 #include <opencv2/core.hpp>
 
 #include <hylivo/common/error.hpp>
+#include <hylivo/common/hash.hpp>
 #include <hylivo/common/timer.hpp>
 #include <hylivo/vio/camera.hpp>
 
@@ -38,7 +39,7 @@ Eigen::Vector3f voxel_corner(std::int64_t key, double voxel_m) {
 }
 
 std::size_t slot_of(std::int64_t key, std::size_t mask) {
-  return static_cast<std::size_t>(static_cast<std::uint64_t>(key) * 0x9E3779B97F4A7C15ULL >> 20) & mask;
+  return static_cast<std::size_t>(mix_bits(static_cast<std::uint64_t>(key))) & mask;
 }
 
 /// Bilinear RGB of an 8-bit mono or BGR image at (u, v) (inside the image).
@@ -93,7 +94,7 @@ void MapBuilder::warn_once(const std::string& message) {
 }
 
 void MapBuilder::grow() {
-  std::vector<Slot> bigger(slots_.size() * 2, Slot{0, 0});
+  std::vector<Slot, HugePageAllocator<Slot>> bigger(slots_.size() * 2, Slot{0, 0});
   const std::size_t mask = bigger.size() - 1;
   for (std::size_t i = 0; i < voxels_.size(); ++i) {
     std::size_t h = slot_of(voxels_[i].key, mask);

@@ -1,6 +1,11 @@
 #include <gtest/gtest.h>
 
+#include <set>
+#include <vector>
+
 #include <hylivo/common/error.hpp>
+#include <hylivo/common/hash.hpp>
+#include <hylivo/common/huge_pages.hpp>
 #include <hylivo/common/frame_stats_csv.hpp>
 #include <hylivo/common/so3.hpp>
 
@@ -47,6 +52,33 @@ TEST(Error, CarriesCode) {
   } catch (const Error& e) {
     EXPECT_EQ(e.code(), ErrorCode::kBadBag);
     EXPECT_STREQ(e.what(), "bag 'x.bag' is truncated");
+  }
+}
+
+// Packed voxel keys (x << 42 | y << 21 | z) along a line of equal (y, z): a bare Fibonacci multiply put
+// every one of them into the same slot of a 2^19 table; mixed, they spread.
+TEST(Hash, VoxelKeysAlongXSpreadOverTheTable) {
+  constexpr std::uint64_t kMask = (1U << 19) - 1;
+  std::set<std::uint64_t> fibonacci, mixed;
+  for (std::uint64_t x = 0; x < 1000; ++x) {
+    const std::uint64_t key = x << 42 | 7U << 21 | 3U;
+    fibonacci.insert(key * 0x9E3779B97F4A7C15ULL >> 20 & kMask);
+    mixed.insert(mix_bits(key) & kMask);
+  }
+  EXPECT_LT(fibonacci.size(), 10U);
+  EXPECT_GT(mixed.size(), 990U);
+}
+
+TEST(HugePages, LargeAndSmallVectorsHoldTheirContents) {
+  for (const std::size_t n : {std::size_t{100}, std::size_t{3} << 20}) {  // below and above the 4 MiB threshold
+    std::vector<std::uint32_t, HugePageAllocator<std::uint32_t>> v(n);
+    for (std::size_t i = 0; i < n; ++i) v[i] = static_cast<std::uint32_t>(i * 7);
+    v.push_back(1);  // reallocates
+    EXPECT_EQ(v[n - 1], static_cast<std::uint32_t>((n - 1) * 7));
+    EXPECT_EQ(v.back(), 1U);
+    if (n * sizeof(std::uint32_t) >= HugePageAllocator<std::uint32_t>::kThreshold) {
+      EXPECT_EQ(reinterpret_cast<std::uintptr_t>(v.data()) % HugePageAllocator<std::uint32_t>::kHugePage, 0U);
+    }
   }
 }
 

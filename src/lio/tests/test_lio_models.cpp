@@ -164,6 +164,16 @@ TEST(PointCovariance, RangeAndBearingAxes) {
   EXPECT_NEAR(C(0, 0), 4e-4, 1e-12);
   EXPECT_NEAR(C(1, 1), std::pow(10.0 * std::sin(0.001), 2), 1e-12);
   EXPECT_NEAR(C(2, 2), std::pow(10.0 * std::sin(0.001), 2), 1e-12);
+  // An oblique ray: σ_r² along it, (r sin σ_b)² in every direction across it.
+  const Eigen::Vector3d q(3.0, -4.0, 12.0);  // r = 13
+  const Eigen::Matrix3d D = point_covariance(q, 0.02, 0.001);
+  const Eigen::Vector3d d = q / 13.0;
+  const Eigen::Vector3d e1 = d.cross(Eigen::Vector3d::UnitX()).normalized(), e2 = d.cross(e1);
+  const double across = std::pow(13.0 * std::sin(0.001), 2);
+  EXPECT_NEAR((D * d - 4e-4 * d).norm(), 0.0, 1e-15);
+  EXPECT_NEAR((D * e1 - across * e1).norm(), 0.0, 1e-15);
+  EXPECT_NEAR((D * e2 - across * e2).norm(), 0.0, 1e-15);
+  EXPECT_NEAR((D - D.transpose()).norm(), 0.0, 1e-18);
 }
 
 TEST(VoxelMap, FitsPlanesAndSplitsCorners) {

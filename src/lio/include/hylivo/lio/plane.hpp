@@ -48,5 +48,10 @@ struct PlaneResidual {
   double variance = 0.0;
 };
 PlaneResidual plane_residual(const Plane& plane, const Eigen::Vector3d& p, const Eigen::Matrix3d& cov_p);
+/// The plane's own part of the residual variance at offset d = p - center (plane_residual's variance less
+/// the point's nᵀ Σ_p n).
+[[nodiscard]] inline double plane_variance_at(const Plane& plane, const Eigen::Vector3d& d) {
+  return d.dot(plane.cov_nn * d) - 2.0 * d.dot(plane.cov_nq_n) + plane.n_cov_qq_n;
+}
 
 }  // namespace hylivo::lio

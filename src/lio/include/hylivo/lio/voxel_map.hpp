@@ -50,7 +50,8 @@ struct VoxelKeyHash {
 struct PlaneMatch {
   const Plane* plane = nullptr;
   double distance = 0.0;
-  double variance = 0.0;
+  double variance = 0.0;        ///< plane part + the query covariance along the normal
+  double plane_variance = 0.0;  ///< the plane part alone (plane_variance_at)
 };
 
 class VoxelMap {
@@ -81,6 +82,10 @@ class VoxelMap {
   /// The same, reusing (and refreshing) the point's root-voxel memo.
   bool match(const Eigen::Vector3d& p, const Eigen::Matrix3d& cov, double sigma_num, PlaneMatch& out,
              MatchCache& cache) const;
+  /// Whether p (covariance cov) lies on `plane` within its reach (3 radii in the plane) and within sigma_num σ
+  /// of it: the test match applies to every leaf plane; fills out.
+  static bool within_gate(const Plane& plane, const Eigen::Vector3d& p, const Eigen::Matrix3d& cov, double sigma_num,
+                          PlaneMatch& out);
   /// Drops root voxels whose centre is farther than `radius` from `center`.
   std::size_t prune(const Eigen::Vector3d& center, double radius);
 

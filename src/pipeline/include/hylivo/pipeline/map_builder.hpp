@@ -16,6 +16,7 @@
 
 #include <Eigen/Core>
 
+#include <hylivo/common/huge_pages.hpp>
 #include <hylivo/io/point_cloud_file.hpp>
 #include <hylivo/pipeline/config.hpp>
 #include <hylivo/pipeline/output_sink.hpp>
@@ -86,12 +87,12 @@ class MapBuilder {
   bool coloured_;
   std::unique_ptr<vio::Camera> camera_;  ///< at the images' own size
   Eigen::Matrix4d T_cam_imu_ = Eigen::Matrix4d::Identity();
-  std::vector<Voxel> voxels_;
+  std::vector<Voxel, HugePageAllocator<Voxel>> voxels_;
   struct Slot {
     std::int64_t key;
     std::uint32_t index;  ///< voxel index + 1; 0: empty
   };
-  std::vector<Slot> slots_;  ///< open addressing, linear probing, load <= 1/2
+  std::vector<Slot, HugePageAllocator<Slot>> slots_;  ///< open addressing, linear probing, load <= 1/2
   std::uint32_t step_ = 0;
   std::vector<std::uint32_t> touched_;
   std::vector<float> zbuffer_;
