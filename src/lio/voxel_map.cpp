@@ -106,7 +106,18 @@ void match_in(const Node& n, const Eigen::Vector3d& p, const Eigen::Matrix3d& co
   if (!n.plane.valid) return;
   PlaneMatch m;
   if (!VoxelMap::within_gate(n.plane, p, cov, sigma_num, m)) return;
-  const double prob = std::exp(-0.5 * m.distance * m.distance / m.variance) / std::sqrt(m.variance);
+  // The most probable candidate wins; the densities are only needed once there are two (best_prob < 0:
+  // the first candidate's is not computed yet).
+  const auto density = [](const PlaneMatch& c) {
+    return std::exp(-0.5 * c.distance * c.distance / c.variance) / std::sqrt(c.variance);
+  };
+  if (best.plane == nullptr) {
+    best = m;
+    best_prob = -1.0;
+    return;
+  }
+  if (best_prob < 0.0) best_prob = density(best);
+  const double prob = density(m);
   if (prob > best_prob) {
     best_prob = prob;
     best = m;
@@ -211,8 +222,13 @@ void VoxelMap::insert(const std::vector<PointWithCov>& points) {
   const std::size_t n = points.size();
   group_of_.resize(n);
   group_roots_.clear();
+  // The existing roots are looked up in parallel (read-only); only new ones are created in the serial pass.
+  found_.resize(n);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, 1024), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t i = r.begin(); i != r.end(); ++i) found_[i] = roots_.find(key_of(points[i].p));
+  });
   for (std::size_t i = 0; i < n; ++i) {
-    Node& r = root_for_insert(key_of(points[i].p));
+    Node& r = found_[i] != nullptr ? *found_[i] : root_for_insert(key_of(points[i].p));
     if (r.batch != epoch_) {
       r.batch = epoch_;
       r.batch_group = static_cast<int>(group_roots_.size());

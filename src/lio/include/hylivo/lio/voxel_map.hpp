@@ -136,6 +136,7 @@ class VoxelMap {
   // Scratch of insert(vector), kept to avoid allocating per scan.
   std::vector<int> group_of_;
   std::vector<Node*> group_roots_;
+  std::vector<Node*> found_;  ///< per point: its root if it existed before this insert
   std::vector<std::size_t> group_begin_, fill_, order_;
 };
 
