@@ -128,12 +128,12 @@ void LioEstimator::prepare_points(const std::vector<RawPoint>& points, FrameStat
   undistort(filtered_, propagator_.poses(), T_imu_lidar_, undistorted_);
   stats.set(Column::kLioUndistortMs, sw.lap_ms());
   downsampler_.run(undistorted_, config_.downsample_leaf_m, down_lidar_);
-  const double bearing = sensors_.lidar.bearing_noise_deg * kDegToRad;
+  const double sin_bearing = std::sin(sensors_.lidar.bearing_noise_deg * kDegToRad);
   body_.resize(down_lidar_.size());
   body_cov_.resize(down_lidar_.size());
   parallel_for_each(down_lidar_.size(), [&](std::size_t i) {
     body_[i] = T_imu_lidar_ * down_lidar_[i];
-    body_cov_[i] = T_imu_lidar_.R * point_covariance(down_lidar_[i], sensors_.lidar.range_noise, bearing) *
+    body_cov_[i] = T_imu_lidar_.R * point_covariance_sin(down_lidar_[i], sensors_.lidar.range_noise, sin_bearing) *
                    T_imu_lidar_.R.transpose();
   });
   stats.set(Column::kLioDownsampleMs, sw.lap_ms());

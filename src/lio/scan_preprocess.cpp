@@ -86,15 +86,20 @@ void VoxelDownsampler::run(const std::vector<Eigen::Vector3d>& in, double leaf_m
 }
 
 Eigen::Matrix3d point_covariance(const Eigen::Vector3d& p, double range_sigma, double bearing_sigma) {
-  const double r2 = p.squaredNorm();
-  if (r2 < 1e-12) return Eigen::Matrix3d::Identity() * range_sigma * range_sigma;
-  // σ_r² d dᵀ along the ray d = p / r, (r sin σ_b)² across it; the two across-ray directions sum to
-  // I − d dᵀ, so no basis is needed: (r sin σ_b)² I + (σ_r² − (r sin σ_b)²) d dᵀ.
-  const double sb = std::sin(bearing_sigma);
-  const double across2 = r2 * sb * sb;
-  Eigen::Matrix3d c = ((range_sigma * range_sigma - across2) / r2) * (p * p.transpose());
-  c.diagonal().array() += across2;
-  return c;
+  return point_covariance_sin(p, range_sigma, std::sin(bearing_sigma));
+}
+
+Eigen::Matrix3d point_covariance_sin(const Eigen::Vector3d& p, double range_sigma, double sin_bearing_sigma) {
+  const double r = p.norm();
+  if (r < 1e-6) return Eigen::Matrix3d::Identity() * range_sigma * range_sigma;
+  const Eigen::Vector3d d = p / r;
+  // Two unit vectors normal to the ray.
+  const Eigen::Vector3d any = std::abs(d.z()) < 0.9 ? Eigen::Vector3d::UnitZ() : Eigen::Vector3d::UnitX();
+  const Eigen::Vector3d e1 = d.cross(any).normalized();
+  const Eigen::Vector3d e2 = d.cross(e1);
+  const double s_t = r * sin_bearing_sigma;
+  return range_sigma * range_sigma * d * d.transpose() +
+         s_t * s_t * (e1 * e1.transpose() + e2 * e2.transpose());
 }
 
 }  // namespace hylivo::lio

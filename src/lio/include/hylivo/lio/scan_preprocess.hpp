@@ -57,5 +57,7 @@ class VoxelDownsampler {
 /// Covariance of a point measured at `p` (sensor frame) with range noise σ_r
 /// (m) and bearing noise σ_b (rad) on the two directions normal to the ray.
 Eigen::Matrix3d point_covariance(const Eigen::Vector3d& p, double range_sigma, double bearing_sigma);
+/// The same with sin σ_b given (a scan's points share it: no sine per point).
+Eigen::Matrix3d point_covariance_sin(const Eigen::Vector3d& p, double range_sigma, double sin_bearing_sigma);
 
 }  // namespace hylivo::lio
