@@ -27,7 +27,9 @@ namespace detail {
 void add_aggressive_bursts(Scenario& s) {
   const MotionConfig& m = s.config.motion;
   if (!(m.peak_rate_rad_s > 0.0) || !(m.burst_s > 0.2) || !(m.calm_s >= 0.0)) {
-    fail(ErrorCode::kConfig, "sim: motion.aggressive needs peak_rate_rad_s > 0, burst_s > 0.2 and calm_s >= 0");
+    fail(ErrorCode::kConfig, "sim: motion.aggressive needs motion.peak_rate_rad_s > 0, motion.burst_s > 0.2 and "
+                             "motion.calm_s >= 0 (got {}, {}, {})",
+         m.peak_rate_rad_s, m.burst_s, m.calm_s);
   }
   // Each jerk is a pair of smooth steps on one Euler angle (there and back, 0.1-0.3 s apart), so the
   // attitude returns; jerks follow each other every 0.1-0.2 s inside a burst (2.5-5 Hz of shaking).
@@ -116,6 +118,9 @@ Scenario build_scenario(const SimConfig& config) {
          config.motion.rest_s);
   }
   if (config.duration_s <= 0.0) fail(ErrorCode::kConfig, "sim: duration_s must be > 0 (got {})", config.duration_s);
+  if (!(config.motion.aggressive >= 0.0)) {
+    fail(ErrorCode::kConfig, "sim: motion.aggressive must be >= 0 (0: no bursts; got {})", config.motion.aggressive);
+  }
   for (const PointLight& l : config.illumination.lights) {
     if (!std::is_sorted(l.toggle_s.begin(), l.toggle_s.end())) {
       fail(ErrorCode::kConfig, "sim: illumination.lights[].toggle_s must be in increasing order");

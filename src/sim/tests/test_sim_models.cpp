@@ -260,6 +260,18 @@ TEST(Config, UnknownOverrideKeyIsAConfigError) {
   o.overrides.clear();
   o.scenario = "forest";
   EXPECT_THROW((void)resolve_config(o), Error);
+  // Bursts of shaking with impossible settings: one clear config error, no trajectory.
+  o.scenario = "corridor_shake";
+  for (const char* bad : {"motion.aggressive=-1", "motion.burst_s=0.1", "motion.peak_rate_rad_s=0"}) {
+    o.overrides = {bad};
+    try {
+      (void)build_scenario(resolve_config(o));
+      ADD_FAILURE() << "expected an error for " << bad;
+    } catch (const Error& e) {
+      EXPECT_EQ(e.code(), ErrorCode::kConfig) << bad;
+      EXPECT_NE(std::string(e.what()).find("motion."), std::string::npos) << e.what();
+    }
+  }
 }
 
 }  // namespace
