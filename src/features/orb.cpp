@@ -1,6 +1,7 @@
 #include <hylivo/features/orb.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cstring>
 #include <limits>
 
@@ -81,24 +82,30 @@ template <class Fold>
   }
 }
 
-void HammingMatcher::fold(int i, int j, int d) {
-  Best& bi = best_of_a_[static_cast<std::size_t>(i)];
-  if (d < bi.distance) {
-    bi.second = bi.distance;
-    bi.distance = d;
-    bi.index = j;
-  } else if (d < bi.second) {
-    bi.second = d;
-  }
-  Best& bj = best_of_b_[static_cast<std::size_t>(j)];
-  if (d < bj.distance) {
-    bj.distance = d;
-    bj.index = i;
+/// The same for 32-byte descriptors (ORB's) in continuous rows: four words, no per-row pointer arithmetic.
+template <class Fold>
+[[gnu::always_inline]] inline void for_each_distance_32(const cv::Mat& da, const cv::Mat& db, Fold&& fold) {
+  const std::uint8_t* b0 = db.ptr<std::uint8_t>(0);
+  for (int i = 0; i < da.rows; ++i) {
+    std::array<std::uint64_t, 4> wa{};
+    std::memcpy(wa.data(), da.ptr<std::uint8_t>(i), 32);
+    const std::uint8_t* b = b0;
+    for (int j = 0; j < db.rows; ++j, b += 32) {
+      std::array<std::uint64_t, 4> wb{};
+      std::memcpy(wb.data(), b, 32);
+      fold(i, j,
+           __builtin_popcountll(wa[0] ^ wb[0]) + __builtin_popcountll(wa[1] ^ wb[1]) +
+               __builtin_popcountll(wa[2] ^ wb[2]) + __builtin_popcountll(wa[3] ^ wb[3]));
+    }
   }
 }
 
 __attribute__((target("popcnt"))) void HammingMatcher::nearest_popcnt(const cv::Mat& da, const cv::Mat& db) {
-  for_each_distance(da, db, [this](int i, int j, int d) { fold(i, j, d); });
+  if (db.cols == 32 && db.isContinuous()) {
+    for_each_distance_32(da, db, [this](int i, int j, int d) { fold(i, j, d); });
+  } else {
+    for_each_distance(da, db, [this](int i, int j, int d) { fold(i, j, d); });
+  }
 }
 
 void HammingMatcher::nearest_portable(const cv::Mat& da, const cv::Mat& db) {

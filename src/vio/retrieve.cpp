@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include <hylivo/common/radix_sort.hpp>
 #include <hylivo/common/error.hpp>
 #include <hylivo/vio/sparse_direct.hpp>
 #include <hylivo/vio/warp.hpp>
@@ -61,7 +62,7 @@ void SparseDirectUpdater::index_lidar(const lio::LidarFrameContext& lidar, const
     float& d = depth_[static_cast<std::size_t>(static_cast<int>(uv.y()) * camera_.width() + static_cast<int>(uv.x()))];
     if (d == 0.F || pc.z() < d) d = static_cast<float>(pc.z());
   }
-  std::sort(lidar_keys_.begin(), lidar_keys_.end());
+  radix_sort_by_key(lidar_keys_, lidar_keys_scratch_);  // stable from index order: as std::sort of the pairs
   voxel_keys_.clear();
   for (const auto& kv : lidar_keys_) {
     if (voxel_keys_.empty() || voxel_keys_.back() != kv.first) voxel_keys_.push_back(kv.first);

@@ -80,6 +80,7 @@ SparseDirectUpdater::SparseDirectUpdater(const SensorConfig& sensors, const VioC
   refresh_.reserve(cells);
   scratch_.resize(static_cast<std::size_t>(config_.max_observations * kPatchArea));
   lidar_keys_.reserve(1 << 14);
+  lidar_keys_scratch_.reserve(1 << 14);
   voxel_keys_.reserve(1 << 14);
   visible_.reserve(static_cast<std::size_t>(std::max(config_.max_map_points, 0)));  // every map point at most
   previous_keys_.reserve(cells);

@@ -1,11 +1,14 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <random>
 #include <set>
 #include <vector>
 
 #include <hylivo/common/error.hpp>
 #include <hylivo/common/hash.hpp>
 #include <hylivo/common/huge_pages.hpp>
+#include <hylivo/common/radix_sort.hpp>
 #include <hylivo/common/frame_stats_csv.hpp>
 #include <hylivo/common/so3.hpp>
 
@@ -79,6 +82,23 @@ TEST(HugePages, LargeAndSmallVectorsHoldTheirContents) {
     if (n * sizeof(std::uint32_t) >= HugePageAllocator<std::uint32_t>::kThreshold) {
       EXPECT_EQ(reinterpret_cast<std::uintptr_t>(v.data()) % HugePageAllocator<std::uint32_t>::kHugePage, 0U);
     }
+  }
+}
+
+// Voxel keys of one scan (shared high bits, many duplicates): the radix sort gives std::sort's order of the
+// (key, index) pairs.
+TEST(RadixSort, OrdersLikeStdSortOfThePairs) {
+  std::mt19937_64 rng(7);
+  for (const std::size_t n : {std::size_t{0}, std::size_t{1}, std::size_t{5}, std::size_t{30000}}) {
+    std::vector<std::pair<std::uint64_t, int>> a, scratch;
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::uint64_t x = 1000 + rng() % 200, y = 2000 + rng() % 50, z = 3000 + rng() % 9;
+      a.emplace_back(x << 42 | y << 21 | z, static_cast<int>(i));
+    }
+    auto b = a;
+    std::sort(b.begin(), b.end());
+    radix_sort_by_key(a, scratch);
+    EXPECT_EQ(a, b) << n;
   }
 }
 

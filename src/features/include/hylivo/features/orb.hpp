@@ -38,7 +38,22 @@ class HammingMatcher final : public Matcher {
     int distance = 0;
     int second = 0;
   };
-  void fold(int i, int j, int distance);
+  /// Row i's nearest and second nearest of B, and column j's nearest of A, after the distance of (i, j).
+  [[gnu::always_inline]] void fold(int i, int j, int d) {
+    Best& bi = best_of_a_[static_cast<std::size_t>(i)];
+    if (d < bi.distance) {
+      bi.second = bi.distance;
+      bi.distance = d;
+      bi.index = j;
+    } else if (d < bi.second) {
+      bi.second = d;
+    }
+    Best& bj = best_of_b_[static_cast<std::size_t>(j)];
+    if (d < bj.distance) {
+      bj.distance = d;
+      bj.index = i;
+    }
+  }
   void nearest_popcnt(const cv::Mat& da, const cv::Mat& db);
   void nearest_portable(const cv::Mat& da, const cv::Mat& db);
 

@@ -144,6 +144,7 @@ class SparseDirectUpdater : public lio::VisualUpdater {
   std::vector<int> cell_lidar_;
   std::vector<float> depth_;  ///< sparse LiDAR depth image (0: none)
   std::vector<std::pair<std::uint64_t, int>> lidar_keys_;  ///< (visual voxel, LiDAR point), sorted
+  std::vector<std::pair<std::uint64_t, int>> lidar_keys_scratch_;
   std::vector<std::uint64_t> voxel_keys_, previous_keys_;
   std::vector<PatchTarget> targets_;
   std::vector<int> visible_;  ///< map points projected in view by the last retrieve()
