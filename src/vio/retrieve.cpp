@@ -4,8 +4,8 @@
 #include <cmath>
 #include <limits>
 
-#include <hylivo/common/radix_sort.hpp>
 #include <hylivo/common/error.hpp>
+#include <hylivo/common/radix_sort.hpp>
 #include <hylivo/vio/sparse_direct.hpp>
 #include <hylivo/vio/warp.hpp>
 
