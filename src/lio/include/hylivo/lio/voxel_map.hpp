@@ -12,6 +12,7 @@
 
 #include <Eigen/Core>
 
+#include <hylivo/common/hash.hpp>
 #include <hylivo/lio/plane.hpp>
 
 namespace hylivo::lio {
@@ -34,14 +35,10 @@ struct VoxelKeyHash {
   /// classic xor of prime multiples collides heavily on the small, dense
   /// integer keys of a local map and made lookups walk long bucket chains.
   std::size_t operator()(const VoxelKey& k) const noexcept {
-    std::uint64_t h = (static_cast<std::uint64_t>(k.x) & 0x1FFFFF) << 42 |
-                      (static_cast<std::uint64_t>(k.y) & 0x1FFFFF) << 21 | (static_cast<std::uint64_t>(k.z) & 0x1FFFFF);
-    h ^= h >> 30;
-    h *= 0xBF58476D1CE4E5B9ULL;
-    h ^= h >> 27;
-    h *= 0x94D049BB133111EBULL;
-    h ^= h >> 31;
-    return static_cast<std::size_t>(h);
+    const std::uint64_t packed = (static_cast<std::uint64_t>(k.x) & 0x1FFFFF) << 42 |
+                                 (static_cast<std::uint64_t>(k.y) & 0x1FFFFF) << 21 |
+                                 (static_cast<std::uint64_t>(k.z) & 0x1FFFFF);
+    return static_cast<std::size_t>(mix_bits(packed));
   }
 };
 

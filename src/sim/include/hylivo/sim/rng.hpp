@@ -7,15 +7,12 @@
 #include <cmath>
 #include <cstdint>
 
+#include <hylivo/common/hash.hpp>
+
 namespace hylivo::sim {
 
 /// splitmix64 finaliser: a bijective 64-bit mixer.
-constexpr std::uint64_t mix64(std::uint64_t x) {
-  x += 0x9E3779B97F4A7C15ULL;
-  x = (x ^ (x >> 30U)) * 0xBF58476D1CE4E5B9ULL;
-  x = (x ^ (x >> 27U)) * 0x94D049BB133111EBULL;
-  return x ^ (x >> 31U);
-}
+constexpr std::uint64_t mix64(std::uint64_t x) { return mix_bits(x + 0x9E3779B97F4A7C15ULL); }
 
 constexpr std::uint64_t hash_key(std::uint64_t a, std::uint64_t b) { return mix64(a ^ mix64(b)); }
 constexpr std::uint64_t hash_key(std::uint64_t a, std::uint64_t b, std::uint64_t c) {
