@@ -3,6 +3,7 @@ hylivo_library(features
     dnn_model.cpp
     dnn_permute.cpp
     image_input.cpp
+    kernels.cpp
     keypoint_ops.cpp
     matcher.cpp
     mnn.cpp
@@ -15,7 +16,8 @@ hylivo_library(features
     similarity.cpp
     superpoint.cpp
     xfeat.cpp
-  PUBLIC_DEPS hylivo::common hylivo_deps::opencv
+    xfeat_net.cpp
+  PUBLIC_DEPS hylivo::common hylivo_deps::opencv TBB::tbb
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
 
 hylivo_test(features
@@ -28,9 +30,9 @@ hylivo_test(features
     tests/test_safetensors.cpp
     tests/test_superpoint.cpp
     tests/test_xfeat.cpp
-  DEPS hylivo::features)
+  DEPS hylivo::features TBB::tbb)
 
-hylivo_benchmark(features SOURCES bench/bench_features.cpp DEPS hylivo::features)
+hylivo_benchmark(features SOURCES bench/bench_features.cpp DEPS hylivo::features TBB::tbb)
 
 # Smoke tests of the CLI commands of this module (apps/hylivo/cmd_models.cpp, cmd_match.cpp).
 if(HYLIVO_BUILD_TESTS)
@@ -50,4 +52,14 @@ if(HYLIVO_BUILD_TESTS)
   add_test(NAME features.cli.match_missing_image
     COMMAND hylivo match /nonexistent/a.png ${_images}/image2.png --out ${CMAKE_CURRENT_BINARY_DIR}/cli_match)
   set_tests_properties(features.cli.match_missing_image PROPERTIES PASS_REGULAR_EXPRESSION "does not exist")
+endif()
+
+# The reference checks again with each narrower kernel set (kernels.cpp picks the widest the CPU has;
+# one the CPU lacks falls back to the next narrower).
+if(HYLIVO_BUILD_TESTS)
+  foreach(isa baseline avx2)
+    add_test(NAME features.xfeat_reference_kernels_${isa}
+      COMMAND test_features --gtest_filter=XFeatReference.DenseOutputsMatchOnnxRuntime:XFeatReference.EndToEnd*)
+    set_tests_properties(features.xfeat_reference_kernels_${isa} PROPERTIES ENVIRONMENT HYLIVO_GLUE_KERNELS=${isa})
+  endforeach()
 endif()

@@ -129,10 +129,18 @@ void xfeat_postprocess(const XFeatDense& dense, const XFeatConfig& config, XFeat
 }
 
 XFeatExtractor::XFeatExtractor(const std::filesystem::path& onnx, const FeaturesConfig& config)
-    : config_(config.xfeat), model_(onnx, config.threads, {"feats", "keypoints", "heatmap"}) {
+    : config_(config.xfeat) {
   if (config_.threshold < 0.0 || config_.top_k <= 0) {
     fail(ErrorCode::kConfig, "features.xfeat: need threshold >= 0 and top_k > 0, got {} and {}", config_.threshold,
          config_.top_k);
+  }
+  if (config_.backend == "native") {
+    net_ = std::make_unique<XFeatNet>(onnx, config.threads);
+    grey_.create(kHeight, kWidth, CV_32F);
+  } else if (config_.backend == "opencv") {
+    model_ = std::make_unique<DnnModel>(onnx, config.threads, std::vector<std::string>{"feats", "keypoints", "heatmap"});
+  } else {
+    fail(ErrorCode::kConfig, "features.xfeat.backend: '{}' is not native or opencv", config_.backend);
   }
   const int size[4] = {1, 3, kHeight, kWidth};
   blob_.create(4, size, CV_32F);
@@ -166,7 +174,17 @@ void XFeatExtractor::fill_input(const cv::Mat& image) {
 
 void XFeatExtractor::extract(const cv::Mat& image, Features& out) {
   fill_input(image);
-  model_.forward(blob_, outputs_);
+  if (net_) {
+    // The graph's ReduceMean over the three planes.
+    const auto* r = channels_[0].ptr<float>();
+    const auto* g = channels_[1].ptr<float>();
+    const auto* b = channels_[2].ptr<float>();
+    auto* grey = grey_.ptr<float>();
+    for (int i = 0; i < kWidth * kHeight; ++i) grey[i] = (r[i] + g[i] + b[i]) / 3.F;
+    net_->forward(grey);
+  } else {
+    model_->forward(blob_, outputs_);
+  }
   xfeat_postprocess(dense(), config_, scratch_, out);
   scale_keypoints(out, image.size());
 }
@@ -174,6 +192,7 @@ void XFeatExtractor::extract(const cv::Mat& image, Features& out) {
 XFeatDense XFeatExtractor::dense() const {
   constexpr int hc = kHeight / kCell;
   constexpr int wc = kWidth / kCell;
+  if (net_) return XFeatDense{net_->feats(), net_->keypoints(), net_->heatmap(), hc, wc, 64};
   check_blob(outputs_.at(0), 64, hc, wc, "XFeat feats");
   check_blob(outputs_.at(1), kLogits, hc, wc, "XFeat keypoints");
   check_blob(outputs_.at(2), 1, hc, wc, "XFeat heatmap");

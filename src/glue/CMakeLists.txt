@@ -1,6 +1,5 @@
 hylivo_library(glue
   SOURCES
-    kernels.cpp
     lightglue.cpp
     lightglue_head.cpp
     lightglue_weights.cpp
@@ -30,3 +29,12 @@ hylivo_test(glue
 hylivo_benchmark(glue
   SOURCES bench/bench_glue.cpp
   DEPS hylivo::glue)
+
+# The reference checks again with each narrower kernel set (src/features/kernels.cpp).
+if(HYLIVO_BUILD_TESTS)
+  foreach(isa baseline avx2)
+    add_test(NAME glue.lighterglue_reference_kernels_${isa}
+      COMMAND test_glue --gtest_filter=LighterGlue.ReproducesOnnxRuntime:LightGlueRandom.FullPassMatchesReference)
+    set_tests_properties(glue.lighterglue_reference_kernels_${isa} PROPERTIES ENVIRONMENT HYLIVO_GLUE_KERNELS=${isa})
+  endforeach()
+endif()

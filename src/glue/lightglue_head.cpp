@@ -4,7 +4,7 @@
 
 #include <hylivo/glue/lightglue.hpp>
 
-#include "kernels.hpp"
+#include <hylivo/features/kernels.hpp>
 
 namespace hylivo::glue {
 

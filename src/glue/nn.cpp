@@ -4,7 +4,7 @@
 
 #include <unsupported/Eigen/SpecialFunctions>
 
-#include "kernels.hpp"
+#include <hylivo/features/kernels.hpp>
 
 namespace hylivo::glue {
 

@@ -7,6 +7,7 @@
 #include <filesystem>
 
 #include <benchmark/benchmark.h>
+#include <tbb/global_control.h>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
@@ -68,13 +69,17 @@ void BM_HammingMatch(benchmark::State& state) {
 }
 BENCHMARK(BM_HammingMatch)->Unit(benchmark::kMillisecond);
 
+/// Args: threads (OpenCV's and TBB's), then for XFeat the backend (0: native, 1: opencv).
 template <class E>
-void run_extractor(benchmark::State& state, const char* model) {
+void run_extractor(benchmark::State& state, const char* model, bool backend_arg = false) {
   const auto path = find_model(model, FeaturesConfig{});
   const cv::Mat image = test_image(1);
   if (!path || image.empty()) return state.SkipWithError("model or test image not found");
   FeaturesConfig config;
   config.threads = static_cast<int>(state.range(0));
+  if (backend_arg) config.xfeat.backend = state.range(1) == 0 ? "native" : "opencv";
+  const tbb::global_control limit(tbb::global_control::max_allowed_parallelism,
+                                  static_cast<std::size_t>(config.threads));
   E extractor(*path, config);
   Features f;
   extractor.extract(image, f);  // warm-up: first forward allocates the network's buffers
@@ -86,8 +91,13 @@ void run_extractor(benchmark::State& state, const char* model) {
   finish(state);
 }
 
-void BM_XFeatExtract(benchmark::State& state) { run_extractor<XFeatExtractor>(state, "xfeat"); }
-BENCHMARK(BM_XFeatExtract)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+void BM_XFeatExtract(benchmark::State& state) { run_extractor<XFeatExtractor>(state, "xfeat", true); }
+BENCHMARK(BM_XFeatExtract)
+    ->ArgsProduct({{1, 2}, {0, 1}})
+    ->ArgNames({"threads", "opencv"})
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()
+    ->UseRealTime();
 
 void BM_SuperPointExtract(benchmark::State& state) { run_extractor<SuperPointExtractor>(state, "superpoint"); }
 BENCHMARK(BM_SuperPointExtract)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);

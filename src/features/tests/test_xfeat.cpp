@@ -4,9 +4,15 @@
 #include <map>
 #include <set>
 #include <utility>
+#include <vector>
+
+#include <array>
+#include <fstream>
 
 #include <opencv2/imgproc.hpp>
+#include <tbb/global_control.h>
 
+#include <hylivo/common/error.hpp>
 #include <hylivo/features/mnn.hpp>
 #include <hylivo/features/safetensors.hpp>
 #include <hylivo/features/xfeat.hpp>
@@ -197,6 +203,76 @@ TEST_F(XFeatReference, ColourAndOtherSizes) {
   EXPECT_EQ(big_f.image_size, cv::Size(1280, 960));
   ASSERT_EQ(big_f.keypoints.size(), gray_f.keypoints.size());
   EXPECT_FLOAT_EQ(big_f.keypoints[0].x, 2.F * gray_f.keypoints[0].x);
+}
+
+/// The dense outputs of one backend on both test images, copied out.
+struct Dense {
+  std::vector<float> feats, keypoints, heatmap;
+};
+std::array<Dense, 2> dense_outputs(const std::string& backend, std::size_t threads) {
+  const tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
+  FeaturesConfig config;
+  config.xfeat = reference_config();
+  config.xfeat.backend = backend;
+  config.threads = static_cast<int>(threads);
+  XFeatExtractor extractor(require_model("xfeat", config), config);
+  std::array<Dense, 2> out;
+  for (int image = 1; image <= 2; ++image) {
+    Features f;
+    extractor.extract(gray_image(image), f);
+    const XFeatDense d = extractor.dense();
+    const std::size_t cells = static_cast<std::size_t>(d.hc) * static_cast<std::size_t>(d.wc);
+    Dense& o = out[static_cast<std::size_t>(image - 1)];
+    o.feats.assign(d.feats, d.feats + 64 * cells);
+    o.keypoints.assign(d.keypoints, d.keypoints + 65 * cells);
+    o.heatmap.assign(d.heatmap, d.heatmap + cells);
+  }
+  return out;
+}
+
+TEST_F(XFeatReference, NativeBackendAgreesWithOpenCvDnn) {
+  const auto native = dense_outputs("native", 2);
+  const auto opencv = dense_outputs("opencv", 2);
+  for (std::size_t i = 0; i < 2; ++i) {
+    // Both are within 2e-4 (image 1) / 4e-3 (image 2) of ONNX Runtime; to each other closer still.
+    EXPECT_LE(max_abs_diff(native[i].feats.data(), opencv[i].feats), 4e-4F) << "image " << i + 1;
+    EXPECT_LE(max_abs_diff(native[i].keypoints.data(), opencv[i].keypoints), 4e-4F) << "image " << i + 1;
+    EXPECT_LE(max_abs_diff(native[i].heatmap.data(), opencv[i].heatmap), 4e-5F) << "image " << i + 1;
+    EXPECT_GT(max_abs_diff(native[i].feats.data(), std::vector<float>(native[i].feats.size(), 0.F)), 0.1F);
+  }
+}
+
+TEST_F(XFeatReference, NativeBackendIsIndependentOfTheThreadCount) {
+  const auto one = dense_outputs("native", 1);
+  const auto two = dense_outputs("native", 2);
+  for (std::size_t i = 0; i < 2; ++i) {
+    EXPECT_EQ(one[i].feats, two[i].feats) << "image " << i + 1;
+    EXPECT_EQ(one[i].keypoints, two[i].keypoints) << "image " << i + 1;
+    EXPECT_EQ(one[i].heatmap, two[i].heatmap) << "image " << i + 1;
+  }
+}
+
+TEST(XFeatBackend, UnknownBackendAndCorruptModelAreOneClearError) {
+  FeaturesConfig config;
+  config.xfeat.backend = "cuda";
+  try {
+    XFeatExtractor extractor("/nonexistent.onnx", config);
+    ADD_FAILURE() << "an unknown backend was accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ErrorCode::kConfig);
+    EXPECT_NE(std::string(e.what()).find("features.xfeat.backend"), std::string::npos) << e.what();
+  }
+  const auto corrupt = std::filesystem::temp_directory_path() / "hylivo_corrupt_xfeat.onnx";
+  std::ofstream(corrupt) << "not an onnx file";
+  config.xfeat.backend = "native";
+  try {
+    XFeatExtractor extractor(corrupt, config);
+    ADD_FAILURE() << "a corrupt model file was accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.code(), ErrorCode::kModelMissing);
+    EXPECT_NE(std::string(e.what()).find(corrupt.string()), std::string::npos) << e.what();
+  }
+  std::filesystem::remove(corrupt);
 }
 
 }  // namespace

@@ -60,11 +60,13 @@ void fields(V& v, SuperPointConfig& c) {
 struct XFeatConfig {
   double threshold = 0.001;  ///< keypoint heatmap threshold (paper; the reference code uses 0.05)
   int top_k = 4096;
+  std::string backend = "native";  ///< native (hylivo's kernels, xfeat_net.hpp) or opencv (OpenCV DNN)
 };
 template <class V>
 void fields(V& v, XFeatConfig& c) {
   v("threshold", c.threshold, "keypoint heatmap threshold (paper 0.001, reference code 0.05)");
   v("top_k", c.top_k, "keep the k best keypoints");
+  v("backend", c.backend, "network runtime: native (hylivo's kernels, 2-3x faster) or opencv (OpenCV DNN); same outputs within the reference tolerance");
 }
 
 /// Mutual nearest neighbour matching of unit float descriptors.
@@ -89,7 +91,7 @@ struct FeaturesConfig {
 template <class V>
 void fields(V& v, FeaturesConfig& c) {
   v("model_dir", c.model_dir, "directory with the model weights, searched first (then $HYLIVO_MODELS_DIR, the user cache, the models/ of the repository)");
-  v("threads", c.threads, "threads of OpenCV DNN and matching (0: library default)");
+  v("threads", c.threads, "threads of OpenCV DNN, the native XFeat network and matching (0: library default)");
   v("orb", c.orb, "");
   v("hamming", c.hamming, "");
   v("superpoint", c.superpoint, "");

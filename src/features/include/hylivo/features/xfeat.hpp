@@ -1,10 +1,12 @@
 #pragma once
-// XFeat (Potje et al., CVPR 2024): backbone through OpenCV DNN (fixed 480 x 640
-// input), sparse post-processing as verlab's XFeat.detectAndCompute; see
+// XFeat (Potje et al., CVPR 2024): backbone on hylivo's kernels (xfeat_net.hpp)
+// or through OpenCV DNN (features.xfeat.backend; fixed 480 x 640 input), sparse
+// post-processing as verlab's XFeat.detectAndCompute; see
 // ../shared/testdata/xfeat/README.md for the exact steps.
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -13,6 +15,7 @@
 #include <hylivo/features/config.hpp>
 #include <hylivo/features/dnn_model.hpp>
 #include <hylivo/features/features.hpp>
+#include <hylivo/features/xfeat_net.hpp>
 
 namespace hylivo::features {
 
@@ -59,8 +62,10 @@ class XFeatExtractor final : public Extractor {
   void fill_input(const cv::Mat& image);
 
   XFeatConfig config_;
-  DnnModel model_;
+  std::unique_ptr<XFeatNet> net_;    ///< backend native
+  std::unique_ptr<DnnModel> model_;  ///< backend opencv
   cv::Mat resized_, blob_;
+  cv::Mat grey_;  ///< native input: mean of R, G, B in [0, 1]
   std::array<cv::Mat, 3> planes8_;
   std::vector<cv::Mat> channels_;
   std::vector<cv::Mat> outputs_;

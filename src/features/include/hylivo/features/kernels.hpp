@@ -1,11 +1,12 @@
 #pragma once
-// Single-thread dense kernels of the matchers (internal to glue), compiled for
+// Single-thread dense kernels of the matchers (src/glue) and the XFeat backbone
+// (xfeat_net.cpp), compiled for
 // AVX-512, AVX2+FMA and a portable baseline; the widest one the CPU supports
 // is chosen once at run time (the build itself targets the baseline ISA).
 // Row-major matrices with leading dimensions (elements between rows).
 #include <cstddef>
 
-namespace hylivo::glue::kernels {
+namespace hylivo::kernels {
 
 using Index = std::ptrdiff_t;
 
@@ -31,4 +32,4 @@ const char* isa();
 /// Uses the named kernels from now on (tests and benchmarks); false when the CPU lacks them.
 bool select_isa(const char* name);
 
-}  // namespace hylivo::glue::kernels
+}  // namespace hylivo::kernels

@@ -1,4 +1,4 @@
-#include "kernels.hpp"
+#include <hylivo/features/kernels.hpp>
 
 #include <atomic>
 #include <cstdlib>
@@ -7,7 +7,7 @@
 #include <Eigen/Core>
 #include <unsupported/Eigen/SpecialFunctions>
 
-namespace hylivo::glue::kernels {
+namespace hylivo::kernels {
 
 namespace {
 
@@ -160,4 +160,4 @@ void col_max_sumexp(const float* x, Index rows, Index cols, Index ld, float* max
 
 const char* isa() { return table().name; }
 
-}  // namespace hylivo::glue::kernels
+}  // namespace hylivo::kernels
