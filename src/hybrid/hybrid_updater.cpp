@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include <Eigen/Cholesky>
 
@@ -32,6 +33,10 @@ void check_config(const HybridConfig& c) {
   if (c.lidar_window_px < 1 || c.lidar_window_px % 2 == 0) {
     fail(ErrorCode::kConfig, "hybrid.lidar_window_px must be a positive odd number (got {}; the paper uses 3)",
          c.lidar_window_px);
+  }
+  if (!(c.reprojection_gate_fraction >= 0.0 && c.reprojection_gate_fraction <= 1.0)) {
+    fail(ErrorCode::kConfig, "hybrid.reprojection_gate_fraction must be in [0, 1] (got {}; 0: every frame)",
+         c.reprojection_gate_fraction);
   }
   if (!(c.reprojection_sigma_px >= 0.0)) {
     fail(ErrorCode::kConfig, "hybrid.reprojection_sigma_px must be >= 0 (got {}; 0 turns it off)", c.reprojection_sigma_px);
@@ -328,16 +333,47 @@ void HybridUpdater::union_update(lio::State& state) {
     return;
   }
   const lio::State prior = state;
-  if (trusted && config_.reprojection_sigma_px > 0.0) geometric_update(state);
+  const bool geometric = trusted && reprojection_wanted();
+  if (geometric) geometric_update(state);
   const vio::SparseDirectResult r = sd_.update_on(weighted_, state);
   sd_result_ = r;
-  if (!r.updated && !(trusted && config_.reprojection_sigma_px > 0.0)) {
+  if (!r.updated && !geometric) {
     info_.outcome = UpdateOutcome::kNoPatches;
     return;
   }
   // Applied with a validation that succeeded; otherwise sparse-direct's candidates alone (outcome 1).
   info_.outcome = trusted ? UpdateOutcome::kApplied : UpdateOutcome::kFallbackSd;
   if (config_.union_guard && reject_update(prior, state, trusted)) state = prior;
+}
+
+bool HybridUpdater::reprojection_wanted() {
+  if (!(config_.reprojection_sigma_px > 0.0)) return false;
+  const int rejected = sd_.rejected_last_retrieve();
+  const int candidates = rejected + sd_in_view_;
+  const double fraction = candidates > 0 ? static_cast<double>(rejected) / candidates : 1.0;
+  info_.reprojection = fraction >= config_.reprojection_gate_fraction;
+  return info_.reprojection;
+}
+
+void HybridUpdater::inlier_residuals(const lio::State& state) {
+  // Pixel residuals keypoint - projection of its map point under the posterior; the radial part about
+  // the principal point shows a bias of the tracks (< 0: the keypoints contract against their map points).
+  const CameraPose pose = camera_pose(state);
+  double radial = 0.0;
+  double squares = 0.0;
+  int n = 0;
+  for (std::size_t i = 0; i < correspondences_.size(); ++i) {
+    if (corr_inlier_[i] == 0) continue;
+    const Eigen::Vector3d pc = pose.R_cam_world * corr_points_[i] + pose.t_cam_world;
+    if (pc.z() < 0.05) continue;
+    const Eigen::Vector2d& kp = corr_normalized_[i];
+    const Eigen::Vector2d r = sd_.camera().fx() * (kp - pc.head<2>() / pc.z());
+    squares += r.squaredNorm();
+    ++n;
+    if (kp.norm() > 1e-6) radial += r.dot(kp.normalized());
+  }
+  info_.inlier_radial_px = n > 0 ? radial / n : std::numeric_limits<double>::quiet_NaN();
+  info_.inlier_rms_px = n > 0 ? std::sqrt(squares / n) : std::numeric_limits<double>::quiet_NaN();
 }
 
 double HybridUpdater::inlier_rms(const CameraPose& pose) const {
@@ -427,9 +463,10 @@ void HybridUpdater::photometric_update(std::span<const vio::PatchTarget> in_view
     info_.outcome = UpdateOutcome::kNoPatches;
   } else {
     const lio::State prior = state;
-    if (config_.reprojection_sigma_px > 0.0) geometric_update(state);
+    const bool geometric = reprojection_wanted();
+    if (geometric) geometric_update(state);
     const vio::SparseDirectResult r = sd_.update_on(targets_, state);
-    info_.outcome = r.updated || config_.reprojection_sigma_px > 0.0 ? UpdateOutcome::kApplied : UpdateOutcome::kNoPatches;
+    info_.outcome = r.updated || geometric ? UpdateOutcome::kApplied : UpdateOutcome::kNoPatches;
     if (info_.outcome == UpdateOutcome::kApplied && reject_update(prior, state, true)) state = prior;
     sd_result_ = r;
   }
@@ -455,6 +492,7 @@ void HybridUpdater::update(const ImageFrame& image, const lio::LidarFrameContext
   Stopwatch lap;
   sd_.begin_frame(image);
   const std::span<const vio::PatchTarget> in_view = sd_.retrieve(lidar, state);
+  sd_in_view_ = static_cast<int>(in_view.size());
   if (feature_map_) {
     // The keypoints' map: its points in view (for reuse and the tracks' patches) and the LiDAR index of
     // update_reference_patches(); sparse-direct's retrieve above has already followed the exposure.
@@ -480,6 +518,7 @@ void HybridUpdater::update(const ImageFrame& image, const lio::LidarFrameContext
     photometric_update(in_view, state);
   }
   stats.set(Column::kJacobianUpdateMs, lap.lap_ms());
+  inlier_residuals(state);
   local_mapping(lidar, state);
   if (as_union && config_.sd_map_points) info_.sd_generated = sd_.generate(lidar, lidar_prior_, state);
   stats.set(Column::kGenerateMs, lap.lap_ms());
@@ -513,6 +552,11 @@ void HybridUpdater::update(const ImageFrame& image, const lio::LidarFrameContext
   stats.set(Column::kMapPointsCarried, info_.carried);
   stats.set(Column::kMapPointsReused, info_.reused);
   stats.set(Column::kMapPointsCreated, info_.created);
+  if (config_.reprojection_sigma_px > 0.0) stats.set(Column::kHybridReprojection, info_.reprojection ? 1.0 : 0.0);
+  if (std::isfinite(info_.inlier_rms_px)) {
+    stats.set(Column::kInlierRmsPx, info_.inlier_rms_px);
+    stats.set(Column::kInlierRadialPx, info_.inlier_radial_px);
+  }
   if (as_union) {
     stats.set(Column::kHybridSdCandidates, info_.sd_candidates);
     stats.set(Column::kHybridContradicted, info_.contradicted);

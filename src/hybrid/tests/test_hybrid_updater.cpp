@@ -9,6 +9,7 @@
 #include <functional>
 
 #include <gtest/gtest.h>
+#include <opencv2/core.hpp>
 
 #include <hylivo/common/error.hpp>
 #include <hylivo/hybrid/hybrid_updater.hpp>
@@ -132,6 +133,7 @@ TEST(HybridUpdater, CorrectsDriftAlongAnUnobservedAxis) {
 TEST(HybridUpdater, ReprojectionUpdateCorrectsDriftAlongAnUnobservedAxis) {
   HybridConfig with;
   with.reprojection_sigma_px = 5.0;
+  with.reprojection_gate_fraction = 0.0;  // every frame
   testing::PlaneScene scene_a, scene_b;
   auto geometric = make(scene_a, abundant(with));
   auto patches = make(scene_b, abundant());
@@ -145,6 +147,51 @@ TEST(HybridUpdater, ReprojectionUpdateCorrectsDriftAlongAnUnobservedAxis) {
     differ = std::max(differ, std::abs(a[k].error_m - b[k].error_m));
   }
   EXPECT_GT(differ, 1e-6);
+}
+
+// hybrid.reprojection_gate_fraction: the reprojection update runs only in the frames where sparse-direct's
+// patch gate (under the prior) rejects that fraction of its candidates. Under an accurate prior on steady
+// images it never runs (the same posterior as the patches alone); a strong non-linear brightness change
+// (grey levels cubed, which ORB's intensity comparisons do not see) makes the gate reject the patches and
+// the update run in those frames. (A prior off by more than a patch's reach trips the gate as well.)
+TEST(HybridUpdater, ReprojectionUpdateRunsWhereThePatchGateFails) {
+  HybridConfig gated;
+  gated.reprojection_sigma_px = 5.0;
+  testing::PlaneScene scene_a, scene_b, scene_c;
+  auto a_updater = make(scene_a, abundant(gated));
+  auto b_updater = make(scene_b, abundant());
+  const auto a = run(*a_updater, scene_a, 12, 0.0);
+  const auto b = run(*b_updater, scene_b, 12, 0.0);
+  for (std::size_t k = 1; k < a.size(); ++k) {
+    EXPECT_EQ(a[k].stats.get(Column::kHybridReprojection), 0.0) << "frame " << k;
+    EXPECT_EQ(a[k].error_m, b[k].error_m) << "frame " << k;
+  }
+  const auto cube = [](int k, cv::Mat& image) {
+    if (k < 8) return;
+    cv::Mat f;
+    image.convertTo(f, CV_32F, 1.0 / 255.0);
+    cv::pow(f, 3.0, f);
+    f.convertTo(image, CV_8U, 255.0);
+  };
+  auto c_updater = make(scene_c, abundant(gated));
+  const auto c = run(*c_updater, scene_c, 12, 0.0, false, false, cube);
+  int ran = 0;
+  for (std::size_t k = 1; k < c.size(); ++k) {
+    const bool on = c[k].stats.get(Column::kHybridReprojection) == 1.0;
+    if (k < 8) {
+      EXPECT_FALSE(on) << "frame " << k;
+    }
+    ran += on ? 1 : 0;
+    EXPECT_LT(c[k].error_m, 0.005) << "frame " << k;
+  }
+  EXPECT_GE(ran, 1);
+}
+
+TEST(HybridUpdater, ReprojectionGateFractionOutsideZeroToOneIsAConfigError) {
+  testing::PlaneScene scene;
+  HybridConfig bad;
+  bad.reprojection_gate_fraction = 1.5;
+  EXPECT_THROW(make(scene, bad), Error);
 }
 
 /// Median age, in frames, of the map points the last frame's keypoints carry (first observation to now).

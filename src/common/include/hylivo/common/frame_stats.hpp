@@ -68,7 +68,11 @@ namespace hylivo {
   /* hybrid patch_set=union (issue 26) */                                                \
   X(kHybridSdCandidates,     "hybrid_sd_candidates")                                     \
   X(kHybridContradicted,     "hybrid_contradicted")                                      \
-  X(kHybridValidated,        "hybrid_validated")
+  X(kHybridValidated,        "hybrid_validated")                                         \
+  /* the inliers' reprojection residuals under the posterior (px): RMS, mean radial part */ \
+  X(kInlierRmsPx,            "inlier_rms_px")                                            \
+  X(kInlierRadialPx,         "inlier_radial_px")                                         \
+  X(kHybridReprojection,     "hybrid_reprojection")
 // clang-format on
 
 enum class Column : std::size_t {

@@ -31,6 +31,11 @@ struct HybridConfig {
   /// > 0: the RANSAC inliers also update the pose through their reprojection error with this sigma (px),
   /// before the sparse-direct update (a hylivo extension); 0: the paper's method (features select patches only).
   double reprojection_sigma_px = 0.0;
+  /// The reprojection update runs only in frames where at least this fraction of sparse-direct's candidates
+  /// failed its patch gate (the photometric update is losing its patches: light switches, exposure steps);
+  /// 0: in every frame. In frames where the patches hold, the keypoint tracks' small biases would only be
+  /// integrated (XFeat's tracks contract by 0.2 px per frame under forward motion: a 1 % scale drift).
+  double reprojection_gate_fraction = 0.2;
   /// Grid cells without an inlier's patch take the sparse-direct candidate retrieveFromVisualSparseMap found
   /// there (a visual map point whose track ended, under the same patch-error gate): a hylivo extension; false:
   /// the paper's method, inliers only.
@@ -97,6 +102,9 @@ void fields(V& v, HybridConfig& c) {
   v("reprojection_sigma_px", c.reprojection_sigma_px,
     "> 0: the RANSAC inliers also update the pose through their reprojection error with this sigma (px) before "
     "the sparse-direct update (a hylivo extension); 0: the paper's method, features only select the patches");
+  v("reprojection_gate_fraction", c.reprojection_gate_fraction,
+    "the reprojection update runs only in frames where at least this fraction of sparse-direct's candidates failed "
+    "its patch gate (its patches are failing: light switches, exposure steps); 0: in every frame");
   v("fill_from_map", c.fill_from_map,
     "grid cells without an inlier's patch take the sparse-direct candidate found there (a hylivo extension; "
     "false: the paper's method, inliers' patches only)");

@@ -23,6 +23,7 @@
 //      map point there or becomes a new one (none in the window -> discarded);
 //      the association carries to the next frame
 //   6. updateVisualMapPoints, updateReferencePatch (vio stage API)
+#include <limits>
 #include <memory>
 #include <span>
 #include <string_view>
@@ -71,6 +72,12 @@ struct HybridFrameInfo {
   int sd_generated = 0;   ///< patch_set=union: sparse-direct's own new map points (hybrid.sd_map_points)
   double prior_rms_px = 0.0;  ///< inliers' reprojection error under the prior pose
   double post_rms_px = 0.0;   ///< ... under the posterior
+  /// After the camera update: the inliers' reprojection RMS (px) and the mean of each residual's
+  /// component along its keypoint's direction from the principal point (px; < 0: the keypoints
+  /// contract against their map points); NaN without inliers.
+  double inlier_rms_px = std::numeric_limits<double>::quiet_NaN();
+  double inlier_radial_px = std::numeric_limits<double>::quiet_NaN();
+  bool reprojection = false;  ///< the reprojection update ran (hybrid.reprojection_gate_fraction)
 };
 
 class HybridUpdater : public lio::VisualUpdater {
@@ -111,6 +118,9 @@ class HybridUpdater : public lio::VisualUpdater {
   void remember_lidar(TimeNs stamp);
   [[nodiscard]] bool anchor_valid(MapPointId id, const Eigen::Vector3d& anchor) const;
   double inlier_rms(const CameraPose& pose) const;
+  void inlier_residuals(const lio::State& state);
+  /// Whether this frame takes the reprojection update (hybrid.reprojection_gate_fraction).
+  bool reprojection_wanted();
 
   /// The visual map the keypoints' map points live in: feature_map_ (patch_set=union, separate_maps) or sd_.
   [[nodiscard]] vio::SparseDirectUpdater& fmap() { return feature_map_ ? *feature_map_ : sd_; }
@@ -145,6 +155,7 @@ class HybridUpdater : public lio::VisualUpdater {
   std::vector<signed char> point_verdict_;    ///< per map point: +1 inlier's, -1 outlier's track, 0 none
   std::vector<unsigned char> target_validated_;  ///< per targets_ entry: its map point is an inlier's
   std::vector<vio::PatchTarget> weighted_;    ///< patch_set=union: targets_ with validated ones repeated
+  int sd_in_view_ = 0;  ///< sparse-direct's candidates that passed its patch gate this frame
   std::vector<vio::PatchTarget> sd_used_, feature_used_;  ///< targets_ by the map they come from (separate_maps)
   /// A LiDAR point for the keypoint association: world position after the
   /// frame's camera update, and its plane normal (zero: none).
