@@ -74,7 +74,7 @@ int round_up(int v, int m) { return (v + m - 1) / m * m; }
 
 [[noreturn]] void bad_graph(const std::filesystem::path& onnx, const std::string& what) {
   fail(ErrorCode::kModelMissing,
-       "{} is not the XFeat 480x640 network hylivo knows ({}); re-download it or use features.xfeat.backend: opencv",
+       "{} is not the XFeat 480x640 network hylivo knows ({}); re-download the model file",
        onnx.string(), what);
 }
 
@@ -150,8 +150,10 @@ void XFeatNet::load(const std::filesystem::path& onnx) {
   try {
     net = cv::dnn::readNetFromONNX(onnx.string());
   } catch (const cv::Exception& e) {
+    std::string what = e.what();
+    std::replace(what.begin(), what.end(), '\n', ' ');
     fail(ErrorCode::kModelMissing, "cannot read the XFeat network {}: {} (re-download the model file)", onnx.string(),
-         e.what());
+         what);
   }
   const auto layer = [&](const std::string& name) {
     cv::Ptr<cv::dnn::Layer> l;
