@@ -134,9 +134,11 @@ TEST(HybridUpdater, ReprojectionUpdateCorrectsDriftAlongAnUnobservedAxis) {
   HybridConfig with;
   with.reprojection_sigma_px = 5.0;
   with.reprojection_gate_fraction = 0.0;  // every frame
+  HybridConfig without;
+  without.reprojection_sigma_px = 0.0;  // the paper's method: the patches alone
   testing::PlaneScene scene_a, scene_b;
   auto geometric = make(scene_a, abundant(with));
-  auto patches = make(scene_b, abundant());
+  auto patches = make(scene_b, abundant(without));
   const double drift = 0.02;
   const auto a = run(*geometric, scene_a, 20, drift);
   const auto b = run(*patches, scene_b, 20, drift);
@@ -157,9 +159,11 @@ TEST(HybridUpdater, ReprojectionUpdateCorrectsDriftAlongAnUnobservedAxis) {
 TEST(HybridUpdater, ReprojectionUpdateRunsWhereThePatchGateFails) {
   HybridConfig gated;
   gated.reprojection_sigma_px = 5.0;
+  HybridConfig without;
+  without.reprojection_sigma_px = 0.0;
   testing::PlaneScene scene_a, scene_b, scene_c;
   auto a_updater = make(scene_a, abundant(gated));
-  auto b_updater = make(scene_b, abundant());
+  auto b_updater = make(scene_b, abundant(without));
   const auto a = run(*a_updater, scene_a, 12, 0.0);
   const auto b = run(*b_updater, scene_b, 12, 0.0);
   for (std::size_t k = 1; k < a.size(); ++k) {

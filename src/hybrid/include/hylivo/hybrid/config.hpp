@@ -29,8 +29,9 @@ struct HybridConfig {
   bool reuse_map_points = true;         ///< a keypoint takes an existing map point at its LiDAR point before creating one
   double lidar_memory_s = 0.1;          ///< LiDAR points of the last this-many seconds serve the keypoint association
   /// > 0: the RANSAC inliers also update the pose through their reprojection error with this sigma (px),
-  /// before the sparse-direct update (a hylivo extension); 0: the paper's method (features select patches only).
-  double reprojection_sigma_px = 0.0;
+  /// before the sparse-direct update, in the frames reprojection_gate_fraction picks (a hylivo extension,
+  /// issue 26); 0: the paper's method (features select patches only).
+  double reprojection_sigma_px = 3.0;
   /// The reprojection update runs only in frames where at least this fraction of sparse-direct's candidates
   /// failed its patch gate (the photometric update is losing its patches: light switches, exposure steps);
   /// 0: in every frame. In frames where the patches hold, the keypoint tracks' small biases would only be
@@ -101,7 +102,8 @@ void fields(V& v, HybridConfig& c) {
     "between sweeps holds only part of the sweep)");
   v("reprojection_sigma_px", c.reprojection_sigma_px,
     "> 0: the RANSAC inliers also update the pose through their reprojection error with this sigma (px) before "
-    "the sparse-direct update (a hylivo extension); 0: the paper's method, features only select the patches");
+    "the sparse-direct update, in the frames reprojection_gate_fraction picks (a hylivo extension); 0: the "
+    "paper's method, features only select the patches");
   v("reprojection_gate_fraction", c.reprojection_gate_fraction,
     "the reprojection update runs only in frames where at least this fraction of sparse-direct's candidates failed "
     "its patch gate (its patches are failing: light switches, exposure steps); 0: in every frame");
