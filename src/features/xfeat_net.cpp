@@ -222,18 +222,6 @@ void XFeatNet::load(const std::filesystem::path& onnx) {
   heatmap_.resize(static_cast<std::size_t>(kCellsY * kCellsX));
 }
 
-double XFeatNet::multiply_adds() const {
-  static constexpr int kOutW[kLayers] = {640, 320, 320, 160, 160, 160, 160, 80, 80, 80, 40, 40, 40,
-                                         20,  20,  20,  20,  80,  80,  80,  80, 80, 80, 80, 80, 80, 80};
-  double sum = 0.0;
-  for (int i = 0; i < kLayers; ++i) {
-    const Conv& c = conv_[static_cast<std::size_t>(i)];
-    const double px = static_cast<double>(kOutW[i]) * kOutW[i] * 3.0 / 4.0;  // 4:3 maps
-    sum += px * c.kernel * c.kernel * c.in * c.out;
-  }
-  return sum;
-}
-
 void XFeatNet::run(Layer id, const Tensor& in, Tensor& out, int out_pad) {
   const Conv& c = conv_[static_cast<std::size_t>(id)];
   if (in.c != c.in || (c.kernel == 3 && in.pad < 1)) {
@@ -354,8 +342,13 @@ void XFeatNet::layers(const float* grey) {
     const Tensor& x5 = t[kX5];
     Tensor& fused = t[kFused];
     fused.shape(x3.h, x3.w, kChannels, 1);
-    const std::vector<Tap> y4 = bilinear_taps(x4.h, x3.h), x4t = bilinear_taps(x4.w, x3.w);
-    const std::vector<Tap> y5 = bilinear_taps(x5.h, x3.h), x5t = bilinear_taps(x5.w, x3.w);
+    // The map sizes are fixed (480 x 640 input): the taps are computed once.
+    static const std::vector<Tap> y4 = bilinear_taps(kCellsY / 2, kCellsY), x4t = bilinear_taps(kCellsX / 2, kCellsX);
+    static const std::vector<Tap> y5 = bilinear_taps(kCellsY / 4, kCellsY), x5t = bilinear_taps(kCellsX / 4, kCellsX);
+    if (x3.h != kCellsY || x3.w != kCellsX || x4.h != kCellsY / 2 || x4.w != kCellsX / 2 || x5.h != kCellsY / 4 ||
+        x5.w != kCellsX / 4) {
+      fail(ErrorCode::kInternal, "XFeat pyramid of {}x{}, {}x{}, {}x{} cells", x3.h, x3.w, x4.h, x4.w, x5.h, x5.w);
+    }
     tbb::parallel_for(tbb::blocked_range<int>(0, x3.h), [&](const tbb::blocked_range<int>& rows) {
       for (int y = rows.begin(); y < rows.end(); ++y) {
         const Tap& a4 = y4[static_cast<std::size_t>(y)];

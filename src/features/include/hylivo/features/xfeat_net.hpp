@@ -36,9 +36,6 @@ class XFeatNet {
   [[nodiscard]] const float* keypoints() const { return keypoints_.data(); }
   [[nodiscard]] const float* heatmap() const { return heatmap_.data(); }
 
-  /// Multiply-adds of one forward pass (the convolutions).
-  [[nodiscard]] double multiply_adds() const;
-
   /// A convolution with its batch norm folded in: weights as a GEMM operand
   /// [k * k * in][out_ld] (zero columns up to out_ld, a multiple of the GEMM tile).
   struct Conv {
