@@ -75,6 +75,20 @@ template <int R>
   }
 }
 
+/// One vector of columns: c[R, kLanes] = a[R, k] * b[k, kLanes] (+ bias), for what is left of the
+/// two-vector tiles (a 16-column layer on AVX-512 computes 16 columns, not 32).
+template <int R>
+[[gnu::always_inline]] inline void tile1(Index k, const float* a, Index lda, const float* b, Index ldb, float* c,
+                                         Index ldc, const float* bias) {
+  V acc[R];
+  for (int i = 0; i < R; ++i) acc[i] = bias != nullptr ? load(bias) : V{};
+  for (Index p = 0; p < k; ++p) {
+    const V b0 = load(b + p * ldb);
+    for (int i = 0; i < R; ++i) acc[i] += a[i * lda + p] * b0;
+  }
+  for (int i = 0; i < R; ++i) store(c + i * ldc, acc[i]);
+}
+
 /// Columns left of a register tile: plain loops.
 void tail(Index rows, Index cols, Index k, const float* a, Index lda, const float* b, Index ldb, float* c, Index ldc,
           const float* bias) {
@@ -93,7 +107,12 @@ void row_block(Index n_main, Index n, Index k, const float* a, Index lda, const 
   for (Index j = 0; j < n_main; j += 2 * kLanes) {
     tile<R>(k, a, lda, b + j, ldb, c + j, ldc, bias != nullptr ? bias + j : nullptr);
   }
-  if (n_main < n) tail(R, n - n_main, k, a, lda, b + n_main, ldb, c + n_main, ldc, bias != nullptr ? bias + n_main : nullptr);
+  Index j = n_main;
+  if (n - j >= kLanes) {
+    tile1<R>(k, a, lda, b + j, ldb, c + j, ldc, bias != nullptr ? bias + j : nullptr);
+    j += kLanes;
+  }
+  if (j < n) tail(R, n - j, k, a, lda, b + j, ldb, c + j, ldc, bias != nullptr ? bias + j : nullptr);
 }
 
 template <int R>

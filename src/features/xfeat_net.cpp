@@ -17,7 +17,7 @@ namespace hylivo::features {
 
 namespace {
 
-constexpr int kTile = 32;        // GEMM register tile width (columns), every ISA's multiple
+constexpr int kTile = 16;        // output channels padded to this (the GEMM's one-vector tile on AVX-512)
 constexpr int kChunk = 64;       // output pixels per im2col block (<= 64 x 1152 floats: L2-sized)
 constexpr int kLogits = 65;
 constexpr int kChannels = 64;
