@@ -2,7 +2,7 @@ find_package(BZip2 REQUIRED)
 
 set(HYLIVO_IO_SOURCES
   trajectory_io.cpp geodesy.cpp navsat_enu.cpp message_definitions.cpp ros_serialize.cpp bag_writer.cpp
-  bag_scanner.cpp chunk_prefetcher.cpp bag_reader.cpp decode_basic.cpp decode_image.cpp decode_pointcloud2.cpp decode_lidar_packets.cpp
+  bag_scanner.cpp bz2_decoder.cpp chunk_prefetcher.cpp bag_reader.cpp decode_basic.cpp decode_image.cpp decode_pointcloud2.cpp decode_lidar_packets.cpp
   stream_checks.cpp sensor_stream.cpp bag_info.cpp point_cloud_file.cpp)
 
 hylivo_library(io
@@ -15,8 +15,8 @@ target_link_libraries(hylivo_io PRIVATE Threads::Threads)
 
 hylivo_test(io
   SOURCES tests/test_trajectory_io.cpp tests/test_bag_writer.cpp tests/test_decoders.cpp tests/test_sensor_stream.cpp tests/test_bad_input.cpp tests/test_python_bags.cpp tests/test_bag_info.cpp
-    tests/test_bag_reader.cpp
-  DEPS hylivo::io hylivo_deps::rosbag
+    tests/test_bag_reader.cpp tests/test_bz2_decoder.cpp
+  DEPS hylivo::io hylivo_deps::rosbag BZip2::BZip2
   TIMEOUT 120)
 
 # The presets in config/ load with the pipeline's config reader.

@@ -1,4 +1,5 @@
 #include "bag_scanner.hpp"
+#include "bz2_decoder.hpp"
 
 #include <algorithm>
 #include <cstring>
@@ -211,6 +212,15 @@ bool decompress_chunk(const std::string& compression, std::span<const std::uint8
   }
   unsigned int out_size = size;
   if (compression == "bz2") {
+    // hylivo's decoder (one per reading thread, its buffers kept); libbz2 for the obsolete randomised blocks.
+    thread_local Bz2Decoder decoder;
+    std::string why;
+    const Bz2Status status = decoder.decompress(src, dst, why);
+    if (status == Bz2Status::ok) return true;
+    if (status == Bz2Status::corrupt) {
+      error = fmt::format("bz2 chunk does not decompress ({})", why);
+      return false;
+    }
     // libbz2 and roslz4 take non-const pointers but do not write the source.
     auto* in = const_cast<char*>(reinterpret_cast<const char*>(src.data()));
     const int rc = BZ2_bzBuffToBuffDecompress(reinterpret_cast<char*>(dst.data()), &out_size, in,
