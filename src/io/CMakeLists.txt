@@ -36,4 +36,4 @@ if(HYLIVO_BUILD_TESTS)
   target_compile_options(test_io_fuzz PRIVATE ${HYLIVO_SANITIZE} -O1 -g)
 endif()
 
-hylivo_benchmark(io SOURCES bench/bench_io.cpp DEPS hylivo::io)
+hylivo_benchmark(io SOURCES bench/bench_io.cpp DEPS hylivo::io BZip2::BZip2)

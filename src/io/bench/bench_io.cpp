@@ -3,11 +3,13 @@
 // chunk compression and reader thread count (BM_ReadBag: MB/s of bag and
 // messages/s in wall time; its CPU column is the calling thread's, i.e. what
 // reading leaves on the estimator's thread). Run: build/<dir>/src/io/bench_io
+#include <algorithm>
 #include <filesystem>
 #include <random>
 #include <string>
 
 #include <benchmark/benchmark.h>
+#include <bzlib.h>
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
@@ -16,6 +18,8 @@
 #include <hylivo/io/bag_writer.hpp>
 #include <hylivo/io/decoders.hpp>
 #include <hylivo/io/ros_serialize.hpp>
+
+#include "../bz2_decoder.hpp"
 
 namespace hylivo::io {
 namespace {
@@ -179,6 +183,43 @@ BENCHMARK(BM_ReadBag)
                    {0, 1, 2}})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
+
+/// One bz2 chunk as BagWriter writes it (a 640x480 bgr8 textured image, block size 9), decoded by libbz2
+/// (decoder 0) or by hylivo's Bz2Decoder (decoder 1): MB/s of decompressed output, one thread.
+void BM_Bz2Chunk(benchmark::State& state) {
+  cv::Mat noise(480, 640, CV_8UC3);
+  cv::RNG rng(5);
+  rng.fill(noise, cv::RNG::UNIFORM, 0, 255);
+  cv::Mat image;
+  cv::GaussianBlur(noise, image, cv::Size(0, 0), 2.0);
+  std::vector<char> raw(image.datastart, image.dataend);
+  std::vector<char> packed(raw.size() + raw.size() / 50 + 1024);
+  auto packed_size = static_cast<unsigned>(packed.size());
+  if (BZ2_bzBuffToBuffCompress(packed.data(), &packed_size, raw.data(), static_cast<unsigned>(raw.size()), 9, 0, 30) != BZ_OK) {
+    state.SkipWithError("libbz2 cannot compress the test image");
+    return;
+  }
+  packed.resize(packed_size);
+  std::vector<std::uint8_t> out(raw.size());
+  Bz2Decoder decoder;
+  std::string error;
+  for (auto _ : state) {
+    if (state.range(0) == 0) {
+      auto size = static_cast<unsigned>(out.size());
+      BZ2_bzBuffToBuffDecompress(reinterpret_cast<char*>(out.data()), &size, packed.data(), packed_size, 0, 0);
+    } else {
+      decoder.decompress(std::span(reinterpret_cast<const std::uint8_t*>(packed.data()), packed.size()), out, error);
+    }
+    benchmark::DoNotOptimize(out.data());
+  }
+  if (!std::equal(out.begin(), out.end(), reinterpret_cast<const std::uint8_t*>(raw.data()))) {
+    state.SkipWithError("the decoded chunk differs from the image");
+  }
+  state.SetLabel(state.range(0) == 0 ? "libbz2" : "hylivo");
+  state.counters["out_MB/s"] = benchmark::Counter(static_cast<double>(raw.size()) * 1e-6 * static_cast<double>(state.iterations()),
+                                                  benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_Bz2Chunk)->ArgName("decoder")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace hylivo::io
