@@ -1,10 +1,10 @@
 hylivo_library(hybrid
-  SOURCES pose_ransac.cpp lidar_association.cpp tracks.cpp frontend.cpp prefetch.cpp hybrid_updater.cpp local_mapping.cpp
+  SOURCES pose_ransac.cpp lidar_association.cpp tracks.cpp frontend.cpp prefetch.cpp hybrid_updater.cpp local_mapping.cpp track_refinement.cpp
   PUBLIC_DEPS hylivo::common hylivo::vio hylivo::features hylivo::glue)
 
 hylivo_test(hybrid
   SOURCES tests/test_pose_ransac.cpp tests/test_lidar_association.cpp tests/test_tracks.cpp
-          tests/test_frontend.cpp tests/test_prefetch.cpp tests/test_hybrid_updater.cpp
+          tests/test_frontend.cpp tests/test_prefetch.cpp tests/test_hybrid_updater.cpp tests/test_track_refinement.cpp
   DEPS hylivo::hybrid)
 
 # End to end through the simulator, the bag reader and the pipeline: modules

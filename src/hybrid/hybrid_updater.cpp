@@ -1,6 +1,7 @@
 // HybridUpdater: the per-frame sequence, feature extraction and matching,
 // geometric validation, patch selection and the do-no-harm guard.
 #include <hylivo/hybrid/hybrid_updater.hpp>
+#include <hylivo/hybrid/track_refinement.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -37,6 +38,9 @@ void check_config(const HybridConfig& c) {
   if (!(c.reprojection_gate_fraction >= 0.0 && c.reprojection_gate_fraction <= 1.0)) {
     fail(ErrorCode::kConfig, "hybrid.reprojection_gate_fraction must be in [0, 1] (got {}; 0: every frame)",
          c.reprojection_gate_fraction);
+  }
+  if (!(c.refine_min_gradient_dn >= 0.0)) {
+    fail(ErrorCode::kConfig, "hybrid.refine_min_gradient_dn must be >= 0 (got {})", c.refine_min_gradient_dn);
   }
   if (!(c.reprojection_sigma_px >= 0.0)) {
     fail(ErrorCode::kConfig, "hybrid.reprojection_sigma_px must be >= 0 (got {}; 0 turns it off)", c.reprojection_sigma_px);
@@ -153,9 +157,33 @@ void HybridUpdater::match_previous(FrameStats& stats) {
     correspondences_from_matches(matches_, previous_, static_cast<int>(current_.features.keypoints.size()),
                                  correspondences_);
   }
+  Stopwatch refine;
+  refine_correspondences();
+  ms += refine.elapsed_ms();  // sub-pixel refinement of the matches belongs to matching
   stats.set(Column::kMatchingMs, ms);
   stats.set(Column::kInitialMatches, static_cast<double>(correspondences_.size()));
   info_.correspondences = static_cast<int>(correspondences_.size());
+}
+
+void HybridUpdater::refine_correspondences() {
+  corr_refined_.assign(correspondences_.size(), 0);
+  info_.refined = 0;
+  if (!config_.refine_tracks || previous_image_.empty()) return;
+  const cv::Mat& image = sd_.pyramid().level(0);
+  if (image.size != previous_image_.size) return;
+  TrackRefinementOptions options;
+  options.min_gradient_dn = config_.refine_min_gradient_dn;
+  for (std::size_t i = 0; i < correspondences_.size(); ++i) {
+    const Correspondence& c = correspondences_[i];
+    const features::Keypoint& from = previous_.features.keypoints[static_cast<std::size_t>(c.previous)];
+    features::Keypoint& to = current_.features.keypoints[static_cast<std::size_t>(c.keypoint)];
+    Eigen::Vector2d p(to.x, to.y);
+    if (!refine_track(previous_image_, image, Eigen::Vector2d(from.x, from.y), p, options)) continue;
+    to.x = static_cast<float>(p.x());
+    to.y = static_cast<float>(p.y());
+    corr_refined_[i] = 1;
+    ++info_.refined;
+  }
 }
 
 void HybridUpdater::validate(const lio::State& state, FrameStats& stats) {
@@ -427,6 +455,7 @@ void HybridUpdater::geometric_update(lio::State& state) const {
     int used = 0;
     for (std::size_t i = 0; i < c->self->correspondences_.size(); ++i) {
       if (c->self->corr_inlier_[i] == 0) continue;
+      if (c->self->config_.refine_tracks && c->self->corr_refined_[i] == 0) continue;
       const Eigen::Vector3d p_imu = x.R_world_imu.transpose() * (c->self->corr_points_[i] - x.p_world_imu);
       const Eigen::Vector3d pc = c->e->R_cam_imu * p_imu + c->e->t_cam_imu;
       if (pc.z() < 0.05) continue;
@@ -562,6 +591,8 @@ void HybridUpdater::update(const ImageFrame& image, const lio::LidarFrameContext
     stats.set(Column::kHybridContradicted, info_.contradicted);
     stats.set(Column::kHybridValidated, info_.validated);
   }
+  if (config_.refine_tracks) sd_.pyramid().level(0).copyTo(previous_image_);
+  if (config_.refine_tracks) stats.set(Column::kTracksRefined, info_.refined);
   std::swap(previous_, current_);
   std::swap(previous_anchor_, current_anchor_);
   // VIO time of the frame, feature extraction included wherever it ran (the

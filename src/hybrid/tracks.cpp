@@ -21,7 +21,7 @@ void correspondences_from_matches(const std::vector<features::Match>& matches, c
            m.index_b, previous_keypoints, current_keypoints);
     }
     const MapPointId id = previous.map_point[static_cast<std::size_t>(m.index_a)];
-    if (id != kNoMapPoint) out.push_back({m.index_b, id, m.confidence});
+    if (id != kNoMapPoint) out.push_back({m.index_b, id, m.confidence, m.index_a});
   }
   // Unique per map point, then per current keypoint: the most confident
   // wins (ties: the lower keypoint / map point index). Ends sorted by keypoint.

@@ -191,6 +191,34 @@ TEST(HybridUpdater, ReprojectionUpdateRunsWhereThePatchGateFails) {
   EXPECT_GE(ran, 1);
 }
 
+TEST(HybridUpdater, RefinedTracksCarryTheReprojectionUpdate) {
+  // With hybrid.refine_tracks the matched keypoints are aligned with the previous image; the reprojection
+  // update (in every frame here) runs on those and corrects a drift along the unobserved axis as well.
+  HybridConfig refined;
+  refined.reprojection_sigma_px = 3.0;
+  refined.reprojection_gate_fraction = 0.0;
+  refined.refine_tracks = true;
+  testing::PlaneScene scene;
+  auto updater = make(scene, abundant(refined));
+  const auto steps = run(*updater, scene, 12, 0.004);
+  int refined_total = 0;
+  for (std::size_t k = 1; k < steps.size(); ++k) {
+    const double n = steps[k].stats.get(Column::kTracksRefined);
+    EXPECT_TRUE(std::isfinite(n)) << "frame " << k;
+    refined_total += std::isfinite(n) ? static_cast<int>(n) : 0;
+    EXPECT_EQ(steps[k].stats.get(Column::kHybridReprojection), 1.0) << "frame " << k;
+    EXPECT_LT(steps[k].error_m, 0.01) << "frame " << k;
+  }
+  EXPECT_GE(refined_total, 50);
+}
+
+TEST(HybridUpdater, NegativeRefineGradientIsAConfigError) {
+  testing::PlaneScene scene;
+  HybridConfig bad;
+  bad.refine_min_gradient_dn = -1.0;
+  EXPECT_THROW(make(scene, bad), Error);
+}
+
 TEST(HybridUpdater, ReprojectionGateFractionOutsideZeroToOneIsAConfigError) {
   testing::PlaneScene scene;
   HybridConfig bad;

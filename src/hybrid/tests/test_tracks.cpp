@@ -26,6 +26,8 @@ TEST(Tracks, OnlyMatchesOfTrackedKeypointsBecomeCorrespondences) {
   EXPECT_EQ(out[0].map_point, 102);
   EXPECT_EQ(out[1].keypoint, 4);
   EXPECT_EQ(out[1].map_point, 100);
+  EXPECT_EQ(out[0].previous, 2);  // the matched keypoint of the previous frame (track refinement starts there)
+  EXPECT_EQ(out[1].previous, 0);
 }
 
 TEST(Tracks, OneCorrespondencePerKeypointAndPerMapPoint) {

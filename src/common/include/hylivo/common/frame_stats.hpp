@@ -72,7 +72,8 @@ namespace hylivo {
   /* the inliers' reprojection residuals under the posterior (px): RMS, mean radial part */ \
   X(kInlierRmsPx,            "inlier_rms_px")                                            \
   X(kInlierRadialPx,         "inlier_radial_px")                                         \
-  X(kHybridReprojection,     "hybrid_reprojection")
+  X(kHybridReprojection,     "hybrid_reprojection")                                      \
+  X(kTracksRefined,          "tracks_refined")
 // clang-format on
 
 enum class Column : std::size_t {

@@ -37,6 +37,14 @@ struct HybridConfig {
   /// 0: in every frame. In frames where the patches hold, the keypoint tracks' small biases would only be
   /// integrated (XFeat's tracks contract by 0.2 px per frame under forward motion: a 1 % scale drift).
   double reprojection_gate_fraction = 0.2;
+  /// Matched keypoints are refined by aligning the previous image's patch around the previous position with
+  /// the current image (hylivo/hybrid/track_refinement.hpp): detections under small motion favour the previous
+  /// pixel (XFeat + MNN lag 0.3-0.5 px at 1-2 px of motion), which the reprojection update would integrate.
+  bool refine_tracks = false;
+  /// A track is refined (and takes part in the reprojection update when refine_tracks is on) only where its
+  /// patch's RMS gradient along the weakest direction reaches this (DN/px): elsewhere the image does not fix
+  /// the position and the detection's lag stays.
+  double refine_min_gradient_dn = 3.0;
   /// Grid cells without an inlier's patch take the sparse-direct candidate retrieveFromVisualSparseMap found
   /// there (a visual map point whose track ended, under the same patch-error gate): a hylivo extension; false:
   /// the paper's method, inliers only.
@@ -107,6 +115,12 @@ void fields(V& v, HybridConfig& c) {
   v("reprojection_gate_fraction", c.reprojection_gate_fraction,
     "the reprojection update runs only in frames where at least this fraction of sparse-direct's candidates failed "
     "its patch gate (its patches are failing: light switches, exposure steps); 0: in every frame");
+  v("refine_tracks", c.refine_tracks,
+    "refine matched keypoints by aligning the previous image's patch with the current image (detections under "
+    "small motion lag towards the previous pixel); the reprojection update then uses the refined tracks only");
+  v("refine_min_gradient_dn", c.refine_min_gradient_dn,
+    "refine_tracks: a track is refined only where its 9x9 patch's RMS gradient along its weakest direction "
+    "reaches this (DN/px)");
   v("fill_from_map", c.fill_from_map,
     "grid cells without an inlier's patch take the sparse-direct candidate found there (a hylivo extension; "
     "false: the paper's method, inliers' patches only)");

@@ -66,6 +66,7 @@ struct HybridFrameInfo {
   int carried = 0;     ///< keypoint associations carried to the next frame
   int created = 0;     ///< new map points from keypoints
   int reused = 0;      ///< keypoints that took an existing map point (hybrid.reuse_map_points)
+  int refined = 0;     ///< correspondences whose keypoint was refined (hybrid.refine_tracks)
   int sd_candidates = 0;  ///< patch_set=union: sparse-direct candidates kept
   int contradicted = 0;   ///< patch_set=union: sparse-direct candidates dropped (their track is a RANSAC outlier)
   int validated = 0;      ///< patch_set=union: patches whose map point is a RANSAC inlier's
@@ -119,6 +120,8 @@ class HybridUpdater : public lio::VisualUpdater {
   [[nodiscard]] bool anchor_valid(MapPointId id, const Eigen::Vector3d& anchor) const;
   double inlier_rms(const CameraPose& pose) const;
   void inlier_residuals(const lio::State& state);
+  /// hybrid.refine_tracks: the current keypoints of correspondences_ aligned with the previous image.
+  void refine_correspondences();
   /// Whether this frame takes the reprojection update (hybrid.reprojection_gate_fraction).
   bool reprojection_wanted();
 
@@ -149,6 +152,8 @@ class HybridUpdater : public lio::VisualUpdater {
   std::vector<Eigen::Vector3d> corr_points_;
   std::vector<Eigen::Vector2d> corr_normalized_;
   std::vector<unsigned char> corr_inlier_;
+  std::vector<unsigned char> corr_refined_;  ///< per correspondence: its keypoint was refined (refine_tracks)
+  cv::Mat previous_image_;  ///< refine_tracks: level 0 of the previous frame's pyramid
   std::vector<vio::PatchTarget> targets_;
   std::vector<unsigned char> cell_taken_;
   std::vector<int> cell_target_;              ///< patch_set=union: index in targets_ of a cell's patch (-1: none)

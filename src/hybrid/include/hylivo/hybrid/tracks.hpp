@@ -31,6 +31,7 @@ struct Correspondence {
   int keypoint = -1;                 ///< index in the current frame
   MapPointId map_point = kNoMapPoint;
   float confidence = 0.F;            ///< the matcher's confidence
+  int previous = -1;                 ///< the matched keypoint's index in the previous frame
 };
 
 /// Matches are (index_a: previous keypoint, index_b: current keypoint). Keeps
