@@ -103,6 +103,27 @@ inline std::uint64_t load_be64(const std::uint8_t* p) {
 // MSB-first bit reader. `buf` holds `bits` valid bits left-aligned (bits below them are either
 // zero or the genuine following stream bits). Past the end of src it feeds virtual zero bytes and
 // counts them, so truncation is detected afterwards by truncated().
+// Tops `buf` up to at least 56 valid bits (the state of a BitReader, or the decode loop's local copy of it,
+// which stays in registers).
+BZ2_ALWAYS_INLINE inline void refill_bits(const std::uint8_t*& p, const std::uint8_t* end, std::uint64_t& buf,
+                                          std::uint32_t& bits, std::size_t& virt) {
+  if (end - p >= 8) {
+    buf |= load_be64(p) >> bits;
+    p += (63 - bits) >> 3;
+    bits |= 56;
+  } else {
+    while (bits <= 48) {
+      std::uint64_t v = 0;
+      if (p < end)
+        v = *p++;
+      else
+        ++virt;
+      buf |= v << (56 - bits);
+      bits += 8;
+    }
+  }
+}
+
 struct BitReader {
   const std::uint8_t* p;
   const std::uint8_t* end;
@@ -110,23 +131,7 @@ struct BitReader {
   std::uint32_t bits = 0;
   std::size_t virt = 0;
 
-  void refill() {
-    if (end - p >= 8) {
-      buf |= load_be64(p) >> bits;
-      p += (63 - bits) >> 3;
-      bits |= 56;
-    } else {
-      while (bits <= 48) {
-        std::uint64_t v = 0;
-        if (p < end)
-          v = *p++;
-        else
-          ++virt;
-        buf |= v << (56 - bits);
-        bits += 8;
-      }
-    }
-  }
+  void refill() { refill_bits(p, end, buf, bits, virt); }
   // 1 <= n <= 32
   std::uint32_t get(std::uint32_t n) {
     if (bits < n) refill();
@@ -437,21 +442,7 @@ namespace {
       }
     } else {
       for (std::uint32_t g = 0; g < kGroupSize; ++g) {
-        if (end - p >= 8) {
-          buf |= load_be64(p) >> bits;
-          p += (63 - bits) >> 3;
-          bits |= 56;
-        } else {
-          while (bits <= 48) {
-            std::uint64_t v = 0;
-            if (p < end)
-              v = *p++;
-            else
-              ++virt;
-            buf |= v << (56 - bits);
-            bits += 8;
-          }
-        }
+        refill_bits(p, end, buf, bits, virt);
         if ((r = step(ht)) != kNext) break;
       }
     }
@@ -473,7 +464,7 @@ namespace {
 }
 
 // RLE1 decode of in[0..n) (readable up to n + 32) into dst starting at o. false on overflow.
-[[gnu::noinline]] bool rle1Decode(const std::uint8_t* in, std::uint32_t n, std::uint8_t* dst,
+[[gnu::noinline]] bool rle1_decode(const std::uint8_t* in, std::uint32_t n, std::uint8_t* dst,
                                   std::size_t dst_size, std::size_t& o) {
   std::uint32_t i = 0;
   while (i < n) {
@@ -593,7 +584,7 @@ Bz2Status Bz2Decoder::decompress(std::span<const std::uint8_t> src, std::span<st
     bwt_walk(blk, n, orig_ptr, fwd, bwd);
     // --- RLE1 into dst, then CRC of what was produced
     const std::size_t block_start = out_pos;
-    if (!rle1Decode(blk, n, out, out_size, out_pos)) return fail("output exceeds destination size");
+    if (!rle1_decode(blk, n, out, out_size, out_pos)) return fail("output exceeds destination size");
     const std::uint32_t crc = ~crc_update(0xFFFFFFFFu, out + block_start, out_pos - block_start);
     if (crc != stored_crc) return fail("block crc mismatch");
     combined = ((combined << 1) | (combined >> 31)) ^ crc;

@@ -198,7 +198,7 @@ Bytes ab_stream(char level, std::uint32_t k, Bytes& text) {
   return w.out;
 }
 
-int libbz2Decode(const Bytes& c, std::size_t size, Bytes& out) {
+int libbz2_decode(const Bytes& c, std::size_t size, Bytes& out) {
   out.assign(size + 16, 0);
   unsigned int cap = unsigned(out.size());
   int rc = BZ2_bzBuffToBuffDecompress(reinterpret_cast<char*>(out.data()), &cap,
@@ -446,7 +446,7 @@ TEST(Bz2Decoder, CorruptTruncatedAndOversizedStreamsAreErrors) {
       for (const Case& cs2 : cases) {
         const Bytes c = ab_stream(cs2.level, cs2.k, text);
         const Bz2Status st = decode(c, text.size(), out, err);
-        const int lrc = libbz2Decode(c, text.size(), ref);
+        const int lrc = libbz2_decode(c, text.size(), ref);
         if (cs2.valid) {
           CHECK(st == Bz2Status::ok && out == text, "own stream k=%u level %c: %s", cs2.k, cs2.level, err.c_str());
           CHECK(lrc == BZ_OK && ref == text, "libbz2 on own stream k=%u rc=%d", cs2.k, lrc);
