@@ -591,8 +591,10 @@ void HybridUpdater::update(const ImageFrame& image, const lio::LidarFrameContext
     stats.set(Column::kHybridContradicted, info_.contradicted);
     stats.set(Column::kHybridValidated, info_.validated);
   }
-  if (config_.refine_tracks) sd_.pyramid().level(0).copyTo(previous_image_);
-  if (config_.refine_tracks) stats.set(Column::kTracksRefined, info_.refined);
+  if (config_.refine_tracks) {
+    sd_.pyramid().level(0).copyTo(previous_image_);  // the next frame's tracks start in this image
+    stats.set(Column::kTracksRefined, info_.refined);
+  }
   std::swap(previous_, current_);
   std::swap(previous_anchor_, current_anchor_);
   // VIO time of the frame, feature extraction included wherever it ran (the

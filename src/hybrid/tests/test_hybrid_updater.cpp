@@ -212,18 +212,20 @@ TEST(HybridUpdater, RefinedTracksCarryTheReprojectionUpdate) {
   EXPECT_GE(refined_total, 50);
 }
 
-TEST(HybridUpdater, NegativeRefineGradientIsAConfigError) {
+/// Making an updater with the default config changed by `spoil` throws hylivo::Error.
+void expect_config_error(const std::function<void(HybridConfig&)>& spoil) {
   testing::PlaneScene scene;
   HybridConfig bad;
-  bad.refine_min_gradient_dn = -1.0;
+  spoil(bad);
   EXPECT_THROW(make(scene, bad), Error);
 }
 
+TEST(HybridUpdater, NegativeRefineGradientIsAConfigError) {
+  expect_config_error([](HybridConfig& c) { c.refine_min_gradient_dn = -1.0; });
+}
+
 TEST(HybridUpdater, ReprojectionGateFractionOutsideZeroToOneIsAConfigError) {
-  testing::PlaneScene scene;
-  HybridConfig bad;
-  bad.reprojection_gate_fraction = 1.5;
-  EXPECT_THROW(make(scene, bad), Error);
+  expect_config_error([](HybridConfig& c) { c.reprojection_gate_fraction = 1.5; });
 }
 
 /// Median age, in frames, of the map points the last frame's keypoints carry (first observation to now).
@@ -375,10 +377,7 @@ TEST(HybridUpdater, UnionUsesAtLeastTheSparseDirectPatches) {
 }
 
 TEST(HybridUpdater, NegativeReprojectionSigmaIsAConfigError) {
-  testing::PlaneScene scene;
-  HybridConfig bad;
-  bad.reprojection_sigma_px = -1.0;
-  EXPECT_THROW(make(scene, bad), Error);
+  expect_config_error([](HybridConfig& c) { c.reprojection_sigma_px = -1.0; });
 }
 
 TEST(HybridUpdater, DoesNoHarmWithoutUsableImages) {
