@@ -4,6 +4,7 @@
 #include <hylivo/hybrid/track_refinement.hpp>
 
 #include <algorithm>
+#include <cstdlib>
 #include <cmath>
 #include <limits>
 
@@ -41,6 +42,13 @@ void check_config(const HybridConfig& c) {
   }
   if (!(c.refine_min_gradient_dn >= 0.0)) {
     fail(ErrorCode::kConfig, "hybrid.refine_min_gradient_dn must be >= 0 (got {})", c.refine_min_gradient_dn);
+  }
+  if (!(c.reprojection_spread_time_s > 0.0)) {
+    fail(ErrorCode::kConfig, "hybrid.reprojection_spread_time_s must be > 0 (got {})", c.reprojection_spread_time_s);
+  }
+  if (!(c.reprojection_gate_spread >= 0.0)) {
+    fail(ErrorCode::kConfig, "hybrid.reprojection_gate_spread must be >= 0 (got {}; 0: never by the spread)",
+         c.reprojection_gate_spread);
   }
   if (!(c.reprojection_sigma_px >= 0.0)) {
     fail(ErrorCode::kConfig, "hybrid.reprojection_sigma_px must be >= 0 (got {}; 0 turns it off)", c.reprojection_sigma_px);
@@ -168,7 +176,11 @@ void HybridUpdater::match_previous(FrameStats& stats) {
 void HybridUpdater::refine_correspondences() {
   corr_refined_.assign(correspondences_.size(), 0);
   info_.refined = 0;
-  if (!config_.refine_tracks || previous_image_.empty()) return;
+  // Refined with refine_tracks, and while the brightness spread holds the reprojection update on (decided in
+  // the previous frame; it changes slowly): under uneven light the detections' lag is what the update would
+  // integrate, and a patch's gain and offset are what the refinement models.
+  refining_ = config_.refine_tracks || spread_on_;
+  if (!refining_ || previous_image_.empty()) return;
   const cv::Mat& image = sd_.pyramid().level(0);
   if (image.size != previous_image_.size) return;
   TrackRefinementOptions options;
@@ -361,7 +373,8 @@ void HybridUpdater::union_update(lio::State& state) {
     return;
   }
   const lio::State prior = state;
-  const bool geometric = trusted && reprojection_wanted();
+  const bool wanted = reprojection_wanted(sd_used_);  // every frame: it follows the brightness spread
+  const bool geometric = trusted && wanted;
   if (geometric) geometric_update(state);
   const vio::SparseDirectResult r = sd_.update_on(weighted_, state);
   sd_result_ = r;
@@ -374,12 +387,28 @@ void HybridUpdater::union_update(lio::State& state) {
   if (config_.union_guard && reject_update(prior, state, trusted)) state = prior;
 }
 
-bool HybridUpdater::reprojection_wanted() {
+bool HybridUpdater::reprojection_wanted(std::span<const vio::PatchTarget> sd_targets) {
   if (!(config_.reprojection_sigma_px > 0.0)) return false;
   const int rejected = sd_.rejected_last_retrieve();
   const int candidates = rejected + sd_in_view_;
   const double fraction = candidates > 0 ? static_cast<double>(rejected) / candidates : 1.0;
   info_.reprojection = fraction >= config_.reprojection_gate_fraction;
+  if (config_.reprojection_gate_spread > 0.0) {
+    // The spread smoothed over reprojection_spread_time_s, with hysteresis (on at the threshold, off below
+    // 0.75 of it): a held state rather than one that flips with each frame's spread (raw cave: 15 switches
+    // in 60 s on seed 1, against 182 for the fraction gate).
+    double spread = 0.0;
+    if (sd_.brightness_spread(sd_targets, spread)) {
+      const double dt = spread_stamp_ >= 0 ? static_cast<double>(sd_.stamp() - spread_stamp_) * 1e-9 : 0.0;
+      const double alpha = spread_stamp_ >= 0 ? 1.0 - std::exp(-std::max(dt, 0.0) / config_.reprojection_spread_time_s)
+                                              : 1.0;
+      spread_smoothed_ += alpha * (spread - spread_smoothed_);
+      spread_stamp_ = sd_.stamp();
+    }
+    const double off_below = 0.75 * config_.reprojection_gate_spread;
+    spread_on_ = spread_smoothed_ >= config_.reprojection_gate_spread || (spread_on_ && spread_smoothed_ >= off_below);
+    info_.reprojection = info_.reprojection || spread_on_;
+  }
   return info_.reprojection;
 }
 
@@ -455,7 +484,7 @@ void HybridUpdater::geometric_update(lio::State& state) const {
     int used = 0;
     for (std::size_t i = 0; i < c->self->correspondences_.size(); ++i) {
       if (c->self->corr_inlier_[i] == 0) continue;
-      if (c->self->config_.refine_tracks && c->self->corr_refined_[i] == 0) continue;
+      if (c->self->refining_ && c->self->corr_refined_[i] == 0) continue;
       const Eigen::Vector3d p_imu = x.R_world_imu.transpose() * (c->self->corr_points_[i] - x.p_world_imu);
       const Eigen::Vector3d pc = c->e->R_cam_imu * p_imu + c->e->t_cam_imu;
       if (pc.z() < 0.05) continue;
@@ -492,7 +521,7 @@ void HybridUpdater::photometric_update(std::span<const vio::PatchTarget> in_view
     info_.outcome = UpdateOutcome::kNoPatches;
   } else {
     const lio::State prior = state;
-    const bool geometric = reprojection_wanted();
+    const bool geometric = reprojection_wanted(in_view);
     if (geometric) geometric_update(state);
     const vio::SparseDirectResult r = sd_.update_on(targets_, state);
     info_.outcome = r.updated || geometric ? UpdateOutcome::kApplied : UpdateOutcome::kNoPatches;
@@ -591,10 +620,10 @@ void HybridUpdater::update(const ImageFrame& image, const lio::LidarFrameContext
     stats.set(Column::kHybridContradicted, info_.contradicted);
     stats.set(Column::kHybridValidated, info_.validated);
   }
-  if (config_.refine_tracks) {
+  if (config_.refine_tracks || config_.reprojection_gate_spread > 0.0) {
     sd_.pyramid().level(0).copyTo(previous_image_);  // the next frame's tracks start in this image
-    stats.set(Column::kTracksRefined, info_.refined);
   }
+  if (refining_) stats.set(Column::kTracksRefined, info_.refined);
   std::swap(previous_, current_);
   std::swap(previous_anchor_, current_anchor_);
   // VIO time of the frame, feature extraction included wherever it ran (the

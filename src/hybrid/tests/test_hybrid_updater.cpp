@@ -191,6 +191,58 @@ TEST(HybridUpdater, ReprojectionUpdateRunsWhereThePatchGateFails) {
   EXPECT_GE(ran, 1);
 }
 
+// hybrid.reprojection_gate_spread: the reprojection update also runs where sparse-direct's candidates change
+// brightness unevenly (the robust spread of their log brightness ratios to their references). From frame
+// `from` on, a brightness ramp across the image, 20 % darker at one side, the dark side alternating frame by
+// frame (a patch's reference, taken in another frame, disagrees by up to ln 0.8 against the common factor).
+// With the fraction gate out of the way (1: only when every candidate fails), and the spread taken frame by
+// frame, the update runs in those frames and in none before, and, while it runs, on refined tracks; with
+// the spread smoothed over the default second, one uneven frame does not turn it on; with the gate off
+// it never runs. On raw images (vio.illumination_window_px 0): the normalisation takes a smooth ramp out.
+TEST(HybridUpdater, ReprojectionUpdateRunsWhereTheLightChangesUnevenly) {
+  struct Outcome {
+    int before = 0, after = 0, refined = 0;  // frames with the update before / from the change; refined tracks
+  };
+  const auto run_with = [](double spread, double time_s, int from, int to) {
+    const auto uneven = [from, to](int k, cv::Mat& image) {
+      if (k < from || k >= to) return;
+      for (int x = 0; x < image.cols; ++x) {
+        const double towards_dark = (k % 2 == 0 ? x : image.cols - 1 - x) / (image.cols - 1.0);
+        cv::Mat column = image.col(x);
+        column.convertTo(column, -1, 1.0 - 0.2 * towards_dark);
+      }
+    };
+    HybridConfig c;
+    c.reprojection_sigma_px = 5.0;
+    c.reprojection_gate_fraction = 1.0;
+    c.reprojection_gate_spread = spread;
+    c.reprojection_spread_time_s = time_s;
+    vio::VioConfig raw;
+    raw.illumination_window_px = 0;
+    testing::PlaneScene scene;
+    auto updater = make(scene, abundant(c), raw);
+    const auto steps = run(*updater, scene, 12, 0.0, false, false, uneven);
+    Outcome out;
+    for (std::size_t k = 1; k < steps.size(); ++k) {
+      EXPECT_LT(steps[k].error_m, 0.005) << "frame " << k;
+      const bool on = steps[k].stats.get(Column::kHybridReprojection) == 1.0;
+      (static_cast<int>(k) < from ? out.before : out.after) += on ? 1 : 0;
+      const double refined = steps[k].stats.get(Column::kTracksRefined);
+      if (std::isfinite(refined)) out.refined += static_cast<int>(refined);
+    }
+    return out;
+  };
+  const Outcome per_frame = run_with(0.05, 1e-3, 8, 12);
+  EXPECT_EQ(per_frame.before, 0);
+  EXPECT_GE(per_frame.after, 3);
+  EXPECT_GT(per_frame.refined, 20);
+  const Outcome smoothed = run_with(0.05, 1.0, 8, 9);
+  EXPECT_EQ(smoothed.before + smoothed.after, 0);
+  const Outcome off = run_with(0.0, 1e-3, 8, 12);
+  EXPECT_EQ(off.before + off.after, 0);
+  EXPECT_EQ(off.refined, 0);
+}
+
 TEST(HybridUpdater, RefinedTracksCarryTheReprojectionUpdate) {
   // With hybrid.refine_tracks the matched keypoints are aligned with the previous image; the reprojection
   // update (in every frame here) runs on those and corrects a drift along the unobserved axis as well.
@@ -222,6 +274,10 @@ void expect_config_error(const std::function<void(HybridConfig&)>& spoil) {
 
 TEST(HybridUpdater, NegativeRefineGradientIsAConfigError) {
   expect_config_error([](HybridConfig& c) { c.refine_min_gradient_dn = -1.0; });
+}
+
+TEST(HybridUpdater, NegativeReprojectionGateSpreadIsAConfigError) {
+  expect_config_error([](HybridConfig& c) { c.reprojection_gate_spread = -0.1; });
 }
 
 TEST(HybridUpdater, ReprojectionGateFractionOutsideZeroToOneIsAConfigError) {

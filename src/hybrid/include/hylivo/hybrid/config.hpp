@@ -37,6 +37,17 @@ struct HybridConfig {
   /// 0: in every frame. In frames where the patches hold, the keypoint tracks' small biases would only be
   /// integrated (XFeat's tracks contract by 0.2 px per frame under forward motion: a 1 % scale drift).
   double reprojection_gate_fraction = 0.2;
+  /// The reprojection update also runs while sparse-direct's candidates disagree in brightness: the robust
+  /// spread of their log brightness ratios to their references (under the prior; frames.csv
+  /// vio_brightness_spread), smoothed over reprojection_spread_time_s, reaches this; it stays on until the
+  /// smoothed spread falls below 0.75 of it. The light changed by a different factor at each patch, which one
+  /// exposure factor cannot absorb (a headlamp on raw images: the raw cave's median is 0.086, every normalised
+  /// scenario's 90th percentile <= 0.054). While it is on, the tracks are refined (as refine_tracks) and only
+  /// refined ones enter the update. 0: never by the spread.
+  double reprojection_gate_spread = 0.07;
+  /// Time constant (s) of the smoothing of the spread for reprojection_gate_spread (raw cave: 0.094 m with 1 s,
+  /// 0.098 frame by frame).
+  double reprojection_spread_time_s = 1.0;
   /// Matched keypoints are refined by aligning the previous image's patch around the previous position with
   /// the current image (hylivo/hybrid/track_refinement.hpp): detections under small motion favour the previous
   /// pixel (XFeat + MNN lag 0.3-0.5 px at 1-2 px of motion), which the reprojection update would integrate.
@@ -115,6 +126,12 @@ void fields(V& v, HybridConfig& c) {
   v("reprojection_gate_fraction", c.reprojection_gate_fraction,
     "the reprojection update runs only in frames where at least this fraction of sparse-direct's candidates failed "
     "its patch gate (its patches are failing: light switches, exposure steps); 0: in every frame");
+  v("reprojection_gate_spread", c.reprojection_gate_spread,
+    "the reprojection update also runs, on refined tracks, while the robust spread of sparse-direct's candidates' "
+    "log brightness ratios to their references, smoothed over reprojection_spread_time_s, reaches this (the light "
+    "changed unevenly: a headlamp on raw images); off below 0.75 of it; 0: never by the spread");
+  v("reprojection_spread_time_s", c.reprojection_spread_time_s,
+    "time constant (s) of the smoothing of the spread reprojection_gate_spread compares");
   v("refine_tracks", c.refine_tracks,
     "refine matched keypoints by aligning the previous image's patch with the current image (detections under "
     "small motion lag towards the previous pixel); the reprojection update then uses the refined tracks only");

@@ -78,7 +78,7 @@ struct HybridFrameInfo {
   /// contract against their map points); NaN without inliers.
   double inlier_rms_px = std::numeric_limits<double>::quiet_NaN();
   double inlier_radial_px = std::numeric_limits<double>::quiet_NaN();
-  bool reprojection = false;  ///< the reprojection update ran (hybrid.reprojection_gate_fraction)
+  bool reprojection = false;  ///< the reprojection update ran (hybrid.reprojection_gate_fraction / _spread)
 };
 
 class HybridUpdater : public lio::VisualUpdater {
@@ -122,8 +122,9 @@ class HybridUpdater : public lio::VisualUpdater {
   void inlier_residuals(const lio::State& state);
   /// hybrid.refine_tracks: the current keypoints of correspondences_ aligned with the previous image.
   void refine_correspondences();
-  /// Whether this frame takes the reprojection update (hybrid.reprojection_gate_fraction).
-  bool reprojection_wanted();
+  /// Whether this frame takes the reprojection update (hybrid.reprojection_gate_fraction, or
+  /// reprojection_gate_spread over sparse-direct's candidates `sd_targets`).
+  bool reprojection_wanted(std::span<const vio::PatchTarget> sd_targets);
 
   /// The visual map the keypoints' map points live in: feature_map_ (patch_set=union, separate_maps) or sd_.
   [[nodiscard]] vio::SparseDirectUpdater& fmap() { return feature_map_ ? *feature_map_ : sd_; }
@@ -154,6 +155,10 @@ class HybridUpdater : public lio::VisualUpdater {
   std::vector<unsigned char> corr_inlier_;
   std::vector<unsigned char> corr_refined_;  ///< per correspondence: its keypoint was refined (refine_tracks)
   cv::Mat previous_image_;  ///< refine_tracks: level 0 of the previous frame's pyramid
+  double spread_smoothed_ = 0.0;  ///< reprojection_gate_spread: sparse-direct's brightness spread, smoothed
+  TimeNs spread_stamp_ = -1;      ///< of the last frame that measured it
+  bool spread_on_ = false;        ///< the smoothed spread holds the reprojection update on
+  bool refining_ = false;         ///< this frame's tracks are refined (refine_tracks, or spread_on_ before it)
   std::vector<vio::PatchTarget> targets_;
   std::vector<unsigned char> cell_taken_;
   std::vector<int> cell_target_;              ///< patch_set=union: index in targets_ of a cell's patch (-1: none)
