@@ -4,7 +4,6 @@
 #include <hylivo/hybrid/track_refinement.hpp>
 
 #include <algorithm>
-#include <cstdlib>
 #include <cmath>
 #include <limits>
 

@@ -154,7 +154,7 @@ class HybridUpdater : public lio::VisualUpdater {
   std::vector<Eigen::Vector2d> corr_normalized_;
   std::vector<unsigned char> corr_inlier_;
   std::vector<unsigned char> corr_refined_;  ///< per correspondence: its keypoint was refined (refine_tracks)
-  cv::Mat previous_image_;  ///< refine_tracks: level 0 of the previous frame's pyramid
+  cv::Mat previous_image_;  ///< refine_tracks / reprojection_gate_spread: level 0 of the previous frame's pyramid
   double spread_smoothed_ = 0.0;  ///< reprojection_gate_spread: sparse-direct's brightness spread, smoothed
   TimeNs spread_stamp_ = -1;      ///< of the last frame that measured it
   bool spread_on_ = false;        ///< the smoothed spread holds the reprojection update on
