@@ -37,7 +37,8 @@ std::string sequence_spec(const Sequence& seq, const fs::path& out) {
 std::string run_spec(const Sequence& seq, const std::string& configuration, const Plan& plan) {
   return nlohmann::json{{"configuration", configuration}, {"timeout_s", plan.timeout_s}, {"sweep", seq.sweep},
                         {"group", seq.group}, {"seed", seq.spec.seed}, {"severity_key", seq.severity_key},
-                        {"severity", seq.severity ? nlohmann::json(*seq.severity) : nlohmann::json(nullptr)}}
+                        {"severity", seq.severity ? nlohmann::json(*seq.severity) : nlohmann::json(nullptr)},
+                        {"run_set", seq.spec.run_set}}
       .dump();
 }
 

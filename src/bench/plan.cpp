@@ -33,9 +33,11 @@ void check_sequence(const SequenceSpec& s, const std::string& where) {
   if (recorded && (s.config.empty() || s.groundtruth.empty())) {
     fail(ErrorCode::kConfig, "plan: recorded sequence '{}' needs 'config' and 'groundtruth'", s.name);
   }
-  for (const auto& kv : s.set) {
-    if (kv.find('=') == std::string::npos) {
-      fail(ErrorCode::kConfig, "plan: sequence '{}': override '{}' must be key=value", s.name, kv);
+  for (const auto* list : {&s.set, &s.run_set}) {
+    for (const auto& kv : *list) {
+      if (kv.find('=') == std::string::npos) {
+        fail(ErrorCode::kConfig, "plan: sequence '{}': override '{}' must be key=value", s.name, kv);
+      }
     }
   }
 }

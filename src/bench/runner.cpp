@@ -133,6 +133,7 @@ RunOutcome run_one(const Sequence& seq, const std::string& configuration, const 
   std::vector<std::string> argv{exe.string(), "run", "--config", prepared.config};
   for (const auto& b : prepared.bags) argv.insert(argv.end(), {"--bag", b});
   argv.insert(argv.end(), {"--frontend", configuration, "--gt", prepared.groundtruth, "--out", folder.string()});
+  for (const auto& kv : seq.spec.run_set) argv.insert(argv.end(), {"--set", kv});
   ProcessResult r;
   if (prepared.error.empty()) {
     r = run_process(argv, log, timeout_s);

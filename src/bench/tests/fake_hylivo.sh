@@ -4,12 +4,13 @@
 # fails in the ways a real run can (model missing, error, crash, hang).
 set -euo pipefail
 cmd=$1; shift
-out=""; frontend=""; gt=""
+out=""; frontend=""; gt=""; sets=""
 while [[ $# -gt 0 ]]; do
   case $1 in
     --out) out=$2; shift 2;;
     --frontend) frontend=$2; shift 2;;
     --gt) gt=$2; shift 2;;
+    --set) sets="$sets $2"; shift 2;;
     *) shift;;
   esac
 done
@@ -19,7 +20,7 @@ if [[ $cmd == sim ]]; then
   awk 'BEGIN { for (i = 0; i < 200; i++) { t = i * 0.05; printf "%.9f %.6f %.6f %.6f 0 0 0 1\n", 100 + t, 5 * cos(t), 5 * sin(t), 0.2 * t } }' > "$out/groundtruth.tum"
   exit 0
 fi
-echo "$frontend" >> "$(dirname "$0")/invocations.txt"
+echo "$frontend$sets" >> "$(dirname "$0")/invocations.txt"
 case $frontend in
   sp_sg) echo "hylivo run: error: model file 'superglue.safetensors' not found in models dir" >&2; exit 9;;
   orb_hd) echo "hylivo run: error: estimator diverged at 101.2 s" >&2; exit 10;;

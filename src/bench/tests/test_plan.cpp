@@ -40,6 +40,11 @@ sweeps:
   EXPECT_EQ(seqs[3].sweep, "dark");
   EXPECT_DOUBLE_EQ(*seqs[4].severity, 0.25);
   EXPECT_FALSE(seqs[0].severity.has_value());
+  const Plan raw = parse_plan(
+      "configurations: [sd]\nsequences: [{name: c, scenario: cave, seeds: [1, 2], run_set: [vio.illumination_window_px=0]}]");
+  ASSERT_EQ(expand(raw).size(), 2U);
+  EXPECT_EQ(expand(raw)[1].spec.run_set, std::vector<std::string>{"vio.illumination_window_px=0"});
+  EXPECT_EQ(parse_plan(plan_to_yaml(raw)).sequences[0].run_set, raw.sequences[0].run_set);
 }
 
 TEST(Plan, SeedsExpandToOneSequenceEach) {
@@ -78,6 +83,8 @@ TEST(Plan, ErrorsNameTheProblem) {
   EXPECT_NE(error_of("configurations: []\nsequences: [{name: a, scenario: s}]").find("empty"), std::string::npos);
   EXPECT_NE(error_of("configurations: [sd]\nsweeps: [{name: w, scenario: s, key: k}]").find("values"),
             std::string::npos);
+  EXPECT_NE(error_of("configurations: [sd]\nsequences: [{name: a, scenario: s, run_set: [vio.x]}]").find("key=value"),
+            std::string::npos);
   EXPECT_THROW(load_plan("/no/such/plan.yaml"), Error);
 }
 
@@ -104,6 +111,10 @@ TEST(Plan, ShippedPlansAreValid) {
   const Plan robust = load_plan(dir / "robustness.yaml");
   EXPECT_EQ(expand(robust).size(), 13U);
   EXPECT_EQ(expand(robust)[1].spec.set.back(), "illumination.switches=0.25");
+  const Plan raw = load_plan(dir / "raw_images.yaml");
+  ASSERT_EQ(expand(raw).size(), 10U);
+  EXPECT_EQ(expand(raw)[9].spec.name, "corridor_raw_s5");
+  EXPECT_EQ(expand(raw)[9].spec.run_set.front(), "vio.illumination_window_px=0");
   const Plan seeds = load_plan(dir / "seeds.yaml");
   ASSERT_EQ(expand(seeds).size(), 35U);
   EXPECT_EQ(expand(seeds)[0].spec.name, "steady_s1");

@@ -82,6 +82,29 @@ TEST_F(BenchRunner, RecordsEveryOutcomeAndResumes) {
   EXPECT_NE(t.accuracy_csv.find("steady,orb_hd,failed"), std::string::npos);
 }
 
+TEST_F(BenchRunner, RunSetReachesEveryConfigurationOfItsSequence) {
+  Plan plan;
+  plan.configurations = {"lio", "sd"};
+  SequenceSpec raw;
+  raw.name = "steady_raw";
+  raw.scenario = "steady";
+  raw.run_set = {"vio.illumination_window_px=0", "vio.patch_variance_scale=1000"};
+  SequenceSpec plain = raw;
+  plain.name = "steady";
+  plain.run_set.clear();
+  plan.sequences = {raw, plain};
+  RunnerOptions options;
+  options.executable = dir_ / "bin/hylivo";
+  const BenchResult r = run_plan(plan, dir_ / "out", options);
+  ASSERT_EQ(r.runs.size(), 4U);
+  std::ifstream in(dir_ / "bin/invocations.txt");
+  std::vector<std::string> lines;
+  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  EXPECT_EQ(lines, (std::vector<std::string>{"lio vio.illumination_window_px=0 vio.patch_variance_scale=1000",
+                                             "sd vio.illumination_window_px=0 vio.patch_variance_scale=1000", "lio",
+                                             "sd"}));
+}
+
 TEST(Subprocess, ExitCodeLogAndQuoting) {
   const fs::path log = fs::temp_directory_path() / "hylivo_subprocess_test.log";
   fs::remove(log);

@@ -7,6 +7,8 @@
 //   sequences:
 //     - {name: steady, scenario: steady, seed: 1}                  # simulated
 //     - {name: cave, scenario: cave, seeds: [1, 2, 3]}             # one sequence per seed: cave_s1 ...
+//     - {name: cave_raw, scenario: cave, seed: 1,
+//        run_set: [vio.illumination_window_px=0]}                   # run keys for every configuration
 //     - {name: campus, bags: [a.bag], config: c.yaml, groundtruth: gt.csv,
 //        groundtruth_format: newer_college}                          # recorded
 //   sweeps:
@@ -29,6 +31,9 @@ struct SequenceSpec {
   std::vector<int> seeds;
   double duration_s = 0.0;  ///< 0: the scenario's default
   std::vector<std::string> set;
+  /// Run-config overrides key=value for every configuration on this sequence (`hylivo run --set`): e.g. the
+  /// same scenario on raw images, `vio.illumination_window_px=0`, as its own row.
+  std::vector<std::string> run_set;
   // recorded: bags + config + ground truth
   std::vector<std::string> bags;
   std::string config;
@@ -43,6 +48,7 @@ void fields(V& v, SequenceSpec& s) {
   v("seeds", s.seeds, "several simulator seeds: one sequence <name>_s<seed> each, summarised together");
   v("duration_s", s.duration_s, "simulated duration (0: scenario default)");
   v("set", s.set, "simulator overrides key=value");
+  v("run_set", s.run_set, "run-config overrides key=value for every configuration on this sequence (hylivo run --set)");
   v("bags", s.bags, "bag files (recorded sequences)");
   v("config", s.config, "run config (recorded sequences)");
   v("groundtruth", s.groundtruth, "ground-truth file (recorded sequences)");
