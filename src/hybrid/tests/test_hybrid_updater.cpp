@@ -276,8 +276,9 @@ TEST(HybridUpdater, NegativeRefineGradientIsAConfigError) {
   expect_config_error([](HybridConfig& c) { c.refine_min_gradient_dn = -1.0; });
 }
 
-TEST(HybridUpdater, NegativeReprojectionGateSpreadIsAConfigError) {
+TEST(HybridUpdater, NegativeGateSpreadOrNonPositiveSmoothingIsAConfigError) {
   expect_config_error([](HybridConfig& c) { c.reprojection_gate_spread = -0.1; });
+  expect_config_error([](HybridConfig& c) { c.reprojection_spread_time_s = 0.0; });
 }
 
 TEST(HybridUpdater, ReprojectionGateFractionOutsideZeroToOneIsAConfigError) {
