@@ -6,6 +6,8 @@
 
 #include <Eigen/Cholesky>
 
+#include <hylivo/vio/image.hpp>
+
 namespace hylivo::hybrid {
 
 namespace {
@@ -13,30 +15,9 @@ namespace {
 constexpr int kMaxHalfWindow = 7;
 constexpr int kMaxSamples = (2 * kMaxHalfWindow + 1) * (2 * kMaxHalfWindow + 1);
 
-/// Bilinear value and its derivatives at (x, y); the caller keeps 0 <= x < cols - 1, 0 <= y < rows - 1.
-struct Sample {
-  float value, dx, dy;
-};
-
-inline Sample sample(const cv::Mat& img, double x, double y) {
-  const int ix = static_cast<int>(x);
-  const int iy = static_cast<int>(y);
-  const auto ax = static_cast<float>(x - ix);
-  const auto ay = static_cast<float>(y - iy);
-  const auto step = static_cast<std::size_t>(img.step[0]);
-  const std::uint8_t* p = img.data + static_cast<std::size_t>(iy) * step + static_cast<std::size_t>(ix);
-  const auto p00 = static_cast<float>(p[0]);
-  const auto p01 = static_cast<float>(p[1]);
-  const auto p10 = static_cast<float>(p[step]);
-  const auto p11 = static_cast<float>(p[step + 1]);
-  const float top = p00 + ax * (p01 - p00);
-  const float bottom = p10 + ax * (p11 - p10);
-  return {top + ay * (bottom - top), (1.F - ay) * (p01 - p00) + ay * (p11 - p10), bottom - top};
-}
-
-/// The patch (centre ± half) lies where sample() may read.
+/// The patch (centre ± half) lies where vio::interpolate_with_gradient() may read.
 inline bool inside(const cv::Mat& img, const Eigen::Vector2d& c, int half) {
-  return c.x() - half >= 0.0 && c.y() - half >= 0.0 && c.x() + half < img.cols - 1.0 && c.y() + half < img.rows - 1.0;
+  return vio::can_sample(img, c.x(), c.y(), half);
 }
 
 }  // namespace
@@ -51,7 +32,7 @@ bool refine_track(const cv::Mat& previous, const cv::Mat& current, const Eigen::
   int n = 0;
   for (int v = -half; v <= half; ++v) {
     for (int u = -half; u <= half; ++u) {
-      t[static_cast<std::size_t>(n)] = sample(previous, previous_position.x() + u, previous_position.y() + v).value;
+      t[static_cast<std::size_t>(n)] = vio::interpolate_with_gradient(previous, previous_position.x() + u, previous_position.y() + v).value;
       t_mean += t[static_cast<std::size_t>(n++)];
     }
   }
@@ -69,7 +50,7 @@ bool refine_track(const cv::Mat& previous, const cv::Mat& current, const Eigen::
     int k = 0;
     for (int v = -half; v <= half; ++v) {
       for (int u = -half; u <= half; ++u) {
-        const Sample s = sample(current, p.x() + u, p.y() + v);
+        const vio::BilinearSample s = vio::interpolate_with_gradient(current, p.x() + u, p.y() + v);
         const double tc = t[static_cast<std::size_t>(k++)] - t_mean;
         const double e = s.value - a * tc - b;
         const Eigen::Vector4d J(s.dx, s.dy, -tc, -1.0);
@@ -103,7 +84,7 @@ bool refine_track(const cv::Mat& previous, const cv::Mat& current, const Eigen::
   int k = 0;
   for (int v = -half; v <= half; ++v) {
     for (int u = -half; u <= half; ++u) {
-      c[static_cast<std::size_t>(k)] = sample(current, p.x() + u, p.y() + v).value;
+      c[static_cast<std::size_t>(k)] = vio::interpolate_with_gradient(current, p.x() + u, p.y() + v).value;
       s_mean += c[static_cast<std::size_t>(k++)];
     }
   }

@@ -84,6 +84,26 @@ inline float interpolate(const cv::Mat& img, double x, double y) {
   return (1.F - ay) * top + ay * bottom;
 }
 
+/// Bilinear intensity and its derivatives along x and y at (x, y); the same bounds as interpolate().
+struct BilinearSample {
+  float value, dx, dy;
+};
+inline BilinearSample interpolate_with_gradient(const cv::Mat& img, double x, double y) {
+  const int ix = static_cast<int>(x);
+  const int iy = static_cast<int>(y);
+  const auto ax = static_cast<float>(x - ix);
+  const auto ay = static_cast<float>(y - iy);
+  const auto step = static_cast<std::size_t>(img.step[0]);
+  const std::uint8_t* p = img.data + static_cast<std::size_t>(iy) * step + static_cast<std::size_t>(ix);
+  const auto p00 = static_cast<float>(p[0]);
+  const auto p01 = static_cast<float>(p[1]);
+  const auto p10 = static_cast<float>(p[step]);
+  const auto p11 = static_cast<float>(p[step + 1]);
+  const float top = p00 + ax * (p01 - p00);
+  const float bottom = p10 + ax * (p11 - p10);
+  return {top + ay * (bottom - top), (1.F - ay) * (p01 - p00) + ay * (p11 - p10), bottom - top};
+}
+
 /// True when (x, y) ± margin can be sampled bilinearly.
 inline bool can_sample(const cv::Mat& img, double x, double y, double margin) {
   return x - margin >= 0.0 && y - margin >= 0.0 && x + margin < img.cols - 1.0 &&
